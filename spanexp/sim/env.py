@@ -1,10 +1,7 @@
 """A dm_env environment for one task + situation, compiled once and reused for many trials."""
 from __future__ import annotations
 
-import os
 from typing import Optional
-
-os.environ.setdefault("MUJOCO_GL", "egl")
 
 import dm_env
 import mujoco as mj

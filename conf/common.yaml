@@ -1,0 +1,11 @@
+# @package _global_
+# Shared by every entry point: where things go and how Hydra names its run directories.
+seed: 0
+hydra:
+  run:
+    dir: ${paths.root}/outputs/${hydra:job.name}/${now:%Y-%m-%d}/${now:%H-%M-%S}
+  sweep:
+    dir: ${paths.root}/multirun/${now:%Y-%m-%d}/${now:%H-%M-%S}
+    subdir: ${hydra:job.num}
+  job:
+    chdir: false

@@ -1,0 +1,14 @@
+# Paper Sec. IV-B-2: pick the block and place it on the blue 70 x 100 mm sheet; block and
+# sheet positions A..E at 90 mm, demos at taught x taught combinations (3 each).
+name: pick_place
+episode_steps: 100
+placement_noise: 0.005
+image_size: 64
+joint_dim: 8
+positions: [A, B, C, D, E]
+taught: [A, C, E]
+places: [A, B, C, D, E]
+demos:
+  positions: ${task.taught}
+  places: ${task.taught}
+  per_position: 3

@@ -1,0 +1,14 @@
+# Paper Sec. IV-B-1: grasp the yellow block; positions A..E 9 cm apart, demos at A, C, E (4 each).
+# No place sheet in the scene (as in the paper).
+name: picking
+episode_steps: 100        # 10 s at 10 Hz
+placement_noise: 0.005    # uniform +-5 mm on x and y at every reset
+image_size: 64
+joint_dim: 8              # 7 arm joints + gripper command
+positions: [A, B, C, D, E]
+taught: [A, C, E]
+places: []
+demos:
+  positions: ${task.taught}
+  places: []
+  per_position: 4

@@ -1,0 +1,87 @@
+"""Config (Hydra / OmegaConf) -> the plain, validated objects each layer takes.
+
+One function per layer, so a value set on the command line reaches its code through one
+object, and a bad value fails here, before any work, naming the field and what it accepts.
+"""
+from __future__ import annotations
+
+from typing import Any, Mapping
+
+from omegaconf import DictConfig, OmegaConf
+
+from ..data.collect import CollectSpec
+from ..sim import layout
+from ..sim.expert import ExpertConfig
+from ..sim.situation import Situation, make_situation
+from ..sim.tasks import TaskSpec
+
+
+class ConfigError(ValueError):
+    """A config value that cannot work; the message names the field, the value and the fix."""
+
+
+def plain(cfg: Any) -> Any:
+    """A resolved plain container (dicts/lists), e.g. for JSON or checkpoint hyperparameters."""
+    if isinstance(cfg, DictConfig) or OmegaConf.is_config(cfg):
+        return OmegaConf.to_container(cfg, resolve=True)
+    return cfg
+
+
+def task_spec(task: Mapping[str, Any]) -> TaskSpec:
+    try:
+        spec = TaskSpec(
+            name=str(task["name"]),
+            episode_steps=int(task["episode_steps"]),
+            placement_noise=float(task["placement_noise"]),
+            image_size=int(task["image_size"]),
+        )
+        positions(task.get("positions", layout.LABELS), "task.positions")
+        positions(task.get("taught", layout.TAUGHT), "task.taught")
+    except (ValueError, TypeError, KeyError) as err:
+        raise ConfigError(str(err)) from None
+    return spec
+
+
+def situation(cfg: Mapping[str, Any]) -> Situation:
+    try:
+        return make_situation(plain(cfg))
+    except (ValueError, TypeError) as err:
+        raise ConfigError(str(err)) from None
+
+
+def positions(values: Any, field: str) -> list[layout.Slot]:
+    """Labels A..E or lateral offsets in metres; anything else fails naming `field`."""
+    values = plain(values)
+    if isinstance(values, (str, int, float)):
+        values = [values]
+    try:
+        return layout.resolve_all(values)
+    except ValueError as err:
+        raise ConfigError(f"{field}: {err}") from None
+
+
+def expert(cfg: Mapping[str, Any]) -> ExpertConfig:
+    cfg = plain(cfg)
+    try:
+        ec = ExpertConfig(**cfg)
+    except TypeError as err:
+        raise ConfigError(f"expert: {err}; fields are {', '.join(ExpertConfig.__dataclass_fields__)}") from None
+    if ec.close_steps < 1 or min(ec.timing_jitter, ec.offset_jitter, ec.height_jitter) < 0:
+        raise ConfigError(f"expert: {ec} has a negative jitter or close_steps < 1")
+    return ec
+
+
+def collect_spec(cfg: DictConfig) -> CollectSpec:
+    """The demos of `cfg.task` in `cfg.situation` with `cfg.seed`."""
+    spec = task_spec(cfg.task)
+    demos = cfg.task.demos
+    blocks = [s.label for s in positions(demos.positions, "task.demos.positions")]
+    places = [s.label for s in positions(demos.places, "task.demos.places")] if spec.with_sheet else []
+    per = int(demos.per_position)
+    if per < 1:
+        raise ConfigError(f"task.demos.per_position={per}: record at least 1 demo per position")
+    seed = cfg.seed
+    if not isinstance(seed, int) or isinstance(seed, bool):
+        raise ConfigError(f"seed={seed!r} must be an integer")
+    return CollectSpec(spec, situation(cfg.situation), tuple(blocks), tuple(places), per, int(seed),
+                       expert(cfg.expert))
