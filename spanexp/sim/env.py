@@ -55,6 +55,20 @@ class IiwaEnv:
             out["sheet"] = np.array([*self.task.sheet_xy, 0.0])
         return out
 
+    def segmentation(self) -> np.ndarray:
+        """Geom id per pixel of the current frame (-1 = background), from the same renderer."""
+        renderer = self.task.renderer
+        renderer.enable_segmentation_rendering()
+        try:
+            renderer.update_scene(self.physics.data.ptr, camera=scene.CAMERA)
+            seg = renderer.render()[..., 0].copy()
+        finally:
+            renderer.disable_segmentation_rendering()
+        return seg
+
+    def geom_id(self, name: str) -> int:
+        return self.physics.model.name2id(name, "geom")
+
     def project(self, points_world: np.ndarray) -> np.ndarray:
         """World points [N, 3] -> (column, row) pixel coordinates in the camera image."""
         return project(self.physics, points_world, self.spec.image_size)

@@ -1,0 +1,38 @@
+# Two commands do everything on a fresh machine:
+#   make quickstart   set up, then run the main job on its built-in default
+#   make test         set up, then run the tests
+PY ?= python3
+VENV ?= .venv
+BIN := $(VENV)/bin
+# The CPU build of torch, from local disk here; a GPU user sets TORCH_SPEC (e.g. TORCH_SPEC=torch).
+TORCH_SPEC ?= torch==2.13.0
+export MUJOCO_GL ?= egl
+
+.PHONY: setup quickstart test test-slow bench clean
+
+$(BIN)/python:
+	$(PY) -m venv $(VENV)
+	$(BIN)/pip install -q --upgrade pip
+
+$(VENV)/.installed: pyproject.toml | $(BIN)/python
+	$(BIN)/pip install -q "$(TORCH_SPEC)"
+	$(BIN)/pip install -q -e ".[dev,notebooks,launchers]"
+	touch $@
+
+setup: $(VENV)/.installed
+
+quickstart: setup
+	$(BIN)/spanexp-collect n_workers=2
+
+test: setup
+	$(BIN)/python -m pytest -q
+
+test-slow: setup
+	$(BIN)/python -m pytest -q -m slow
+
+bench: setup
+	$(BIN)/python benchmarks/collect_throughput.py
+	$(BIN)/python benchmarks/expert_success.py
+
+clean:
+	rm -rf $(VENV) outputs multirun

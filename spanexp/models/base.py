@@ -1,0 +1,92 @@
+"""What every sequence net shares: the LSTM stepped in time, and one API for training
+(teacher-forced `forward` over whole sequences, encoders and decoders batched over frames)
+and for closed loop (`step`, one frame at a time, same weights, same numbers)."""
+from __future__ import annotations
+
+from typing import Optional
+
+import torch
+from torch import nn
+
+State = Optional[tuple[torch.Tensor, torch.Tensor]]
+
+
+class Recurrent(nn.Module):
+    """LSTMCell over [features, joints] -> next joints (and any extra heads of the net)."""
+
+    def __init__(self, input_dim: int, hidden: int, joint_dim: int):
+        super().__init__()
+        if hidden < 1:
+            raise ValueError(f"hidden={hidden} must be >= 1")
+        self.hidden = hidden
+        self.cell = nn.LSTMCell(input_dim, hidden)
+        self.joints = nn.Linear(hidden, joint_dim)
+
+    def step(self, x: torch.Tensor, state: State) -> tuple[torch.Tensor, tuple[torch.Tensor, torch.Tensor]]:
+        h, c = self.cell(x, state)
+        return h, (h, c)
+
+    def sequence(self, x: torch.Tensor, state: State = None) -> tuple[torch.Tensor, State]:
+        """x [B, T, I] -> hidden states [B, T, H]. The only per-step loop in training."""
+        hs = []
+        for t in range(x.shape[1]):
+            h, state = self.step(x[:, t], state)
+            hs.append(h)
+        return torch.stack(hs, dim=1), state
+
+
+class SequenceNet(nn.Module):
+    """Subclasses define `encode`, `heads` and `loss_terms`.
+
+    Shapes: images [B, T, 3, H, W] in [0, 1], joints [B, T, D] normalised. `forward`
+    returns predictions for steps 1..T-1 made from steps 0..T-2 (teacher forcing).
+    """
+
+    name = "base"
+    joint_dim: int
+    recurrent: Recurrent
+
+    def encode(self, frames: torch.Tensor) -> dict[str, torch.Tensor]:
+        """frames [N, 3, H, W] -> per-frame features; must include 'rnn_in' [N, F]."""
+        raise NotImplementedError
+
+    def heads(self, hidden: torch.Tensor, enc: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
+        """hidden [N, H] (+ the same frames' encodings) -> predictions for the next step."""
+        raise NotImplementedError
+
+    def loss_terms(self, out: dict[str, torch.Tensor], images: torch.Tensor, joints: torch.Tensor) -> dict[str, torch.Tensor]:
+        raise NotImplementedError
+
+    def encode_frames(self, frames: torch.Tensor, chunk: int = 0) -> dict[str, torch.Tensor]:
+        """`encode` over many frames, in chunks of `chunk` (0 = all at once)."""
+        if chunk <= 0 or frames.shape[0] <= chunk:
+            return self.encode(frames)
+        parts = [self.encode(frames[i:i + chunk]) for i in range(0, frames.shape[0], chunk)]
+        return {k: torch.cat([p[k] for p in parts]) for k in parts[0]}
+
+    def forward(self, images: torch.Tensor, joints: torch.Tensor, chunk: int = 0) -> dict[str, torch.Tensor]:
+        b, t = images.shape[:2]
+        enc = self.encode_frames(images.flatten(0, 1), chunk)
+        enc = {k: v.unflatten(0, (b, t)) for k, v in enc.items()}
+        x = torch.cat([enc["rnn_in"][:, :-1], joints[:, :-1]], dim=-1)
+        hidden, _ = self.recurrent.sequence(x)
+        now = {k: v[:, :-1].flatten(0, 1) for k, v in enc.items()}
+        out = self.heads(hidden.flatten(0, 1), now)
+        out = {k: v.unflatten(0, (b, t - 1)) for k, v in out.items()}
+        out["hidden"] = hidden
+        out.update({f"enc_{k}": v for k, v in enc.items() if k != "rnn_in"})
+        return out
+
+    @torch.no_grad()
+    def step(self, image: torch.Tensor, joints: torch.Tensor, state: State = None) -> tuple[dict[str, torch.Tensor], State]:
+        """One closed-loop step: image [B, 3, H, W], joints [B, D] -> next-step predictions."""
+        enc = self.encode(image)
+        h, state = self.recurrent.step(torch.cat([enc["rnn_in"], joints], dim=-1), state)
+        out = self.heads(h, enc)
+        out["hidden"] = h
+        out.update({f"enc_{k}": v for k, v in enc.items() if k != "rnn_in"})
+        return out, state
+
+
+def mse(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
+    return torch.mean((a.float() - b.float()) ** 2)

@@ -1,0 +1,119 @@
+"""Recorded episodes: disk round trip, EIPL layout, determinism, resume after a kill, bad input."""
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from spanexp.data import dataset as ds
+from spanexp.data import eipl
+from spanexp.data import episode as ep
+from spanexp.pipeline import stages
+from tests.conftest import ROOT
+
+
+def test_tiny_dataset_is_complete(tiny_picking):
+    d = tiny_picking
+    assert len(d) == 3 and d.manifest["counts"]["expert_success"] == 3
+    assert [e["block_position"] for e in d.entries] == ["A", "C", "E"]
+    images, joints = d.arrays()
+    assert images.shape == (3, 100, 64, 64, 3) and images.dtype == np.uint8
+    assert joints.shape == (3, 100, 8) and joints.dtype == np.float32
+    assert joints[:, -1, 7].min() > 0.99 and joints[:, 0, 7].max() == 0.0  # gripper ramps closed
+
+
+def test_episode_round_trip(tiny_picking, tmp_path):
+    e = tiny_picking.episode(1)
+    sha = ep.save(tmp_path / "x.npz", e)
+    back = ep.load(tmp_path / "x.npz", expect_sha256=sha)
+    np.testing.assert_array_equal(back.images, e.images)
+    np.testing.assert_array_equal(back.joints, e.joints)
+    np.testing.assert_array_equal(back.extras["block_pos"], e.extras["block_pos"])
+    assert back.meta == e.meta
+
+
+def test_eipl_round_trip(tiny_picking, tmp_path):
+    out = eipl.export_eipl(tiny_picking, tmp_path / "eipl")
+    images, joints = np.load(out / "images.npy"), np.load(out / "joints.npy")
+    bounds = np.load(out / "joint_bounds.npy")
+    assert images.shape == (3, 100, 64, 64, 3) and joints.shape == (3, 100, 8) and bounds.shape == (2, 8)
+    assert (bounds[0] <= joints.min(axis=(0, 1)) + 1e-7).all()
+    back = eipl.import_eipl(out, tmp_path / "imported")
+    i2, j2 = ds.open_dataset(back.root).arrays()
+    np.testing.assert_array_equal(i2, images)
+    np.testing.assert_array_equal(j2, joints)
+
+
+def test_corruption_is_detected_with_path_and_fix(tiny_picking, tmp_path):
+    import shutil
+
+    copy = tmp_path / "copy"
+    shutil.copytree(tiny_picking.root, copy)
+    target = copy / ds.episode_name(0)
+    target.write_bytes(target.read_bytes()[:5000])
+    d = ds.open_dataset(copy)
+    with pytest.raises(ep.CorruptArtefact, match="episode_0000.npz.*checksum.*spanexp-collect"):
+        d.episode(0)
+    (copy / ds.MANIFEST).unlink()
+    with pytest.raises(FileNotFoundError, match="no manifest.json"):
+        ds.open_dataset(copy)
+
+
+def test_same_seed_same_bytes(compose_cfg, tiny_picking):
+    cfg = compose_cfg("collect", ["task.demos.per_position=1", "preview=false"])
+    again = stages.collect_stage(cfg, progress=False)
+    assert again.root != tiny_picking.root
+    assert [e["sha256"] for e in again.entries] == [e["sha256"] for e in tiny_picking.entries]
+    other = stages.collect_stage(compose_cfg("collect", ["task.demos.per_position=1", "preview=false", "seed=5"]),
+                                 progress=False)
+    assert [e["sha256"] for e in other.entries] != [e["sha256"] for e in tiny_picking.entries]
+
+
+def _cli(args, **kw):
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    return subprocess.Popen([sys.executable, "-m", "spanexp.collect", *args], cwd=ROOT, env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, **kw)
+
+
+def test_killed_collection_resumes_to_a_valid_manifest(tmp_path):
+    args = [f"paths.root={tmp_path}", f"dataset_dir={tmp_path}/ds", "task.demos.per_position=4", "preview=false"]
+    proc = _cli(args)
+    ds_dir = tmp_path / "ds"
+    deadline = time.time() + 60
+    while time.time() < deadline and len(list(ds_dir.glob("episode_*.npz"))) < 3:
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    done_before = len(list(ds_dir.glob("episode_*.npz")))
+    assert 0 < done_before < 12 and not ds.is_complete(ds_dir)
+    with pytest.raises(FileNotFoundError):
+        ds.open_dataset(ds_dir)
+    out = _cli(args).communicate(timeout=120)[0]
+    assert "resuming" in out
+    d = ds.open_dataset(ds_dir)
+    assert len(d) == 12 and all(d.episode(i).steps == 100 for i in range(12))
+    assert not list(ds_dir.glob(".*.tmp"))
+
+
+@pytest.mark.parametrize("override,needle", [
+    ("situation=sunny", "situation/sunny"),
+    ("task.demos.positions=[A,F]", "unknown position 'F'"),
+    ("situation.light_scale=-0.5", "light_scale=-0.5"),
+    ("task=stacking", "task/stacking"),
+    ("seed=abc", "seed"),
+])
+def test_bad_override_names_value_and_options(tmp_path, override, needle):
+    out = _cli([f"paths.root={tmp_path}", override]).communicate(timeout=60)[0]
+    assert needle in out, out
+    if "situation=" in override:
+        assert "default" in out and "obstacles" in out  # the valid options are listed
+    if "positions" in override:
+        assert "A, B, C, D, E" in out
+    assert not (tmp_path / "data").exists() or not any((tmp_path / "data").iterdir())
