@@ -1,6 +1,7 @@
 # @package _global_
 # Shared by every entry point: where things go and how Hydra names its run directories.
 seed: 0
+sweep_name: null   # set by the sweeps: the tracking group
 hydra:
   run:
     dir: ${paths.root}/outputs/${hydra:job.name}/${now:%Y-%m-%d}/${now:%H-%M-%S}

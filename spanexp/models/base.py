@@ -45,6 +45,14 @@ class SequenceNet(nn.Module):
     name = "base"
     joint_dim: int
     recurrent: Recurrent
+    # Attention point (x, y) in [0, 1] of the feature map -> image pixel = x * scale + offset.
+    point_scale: float = 63.0
+    point_offset: float = 0.0
+
+    def points_to_pixels(self, points):
+        """Feature-map points [..., 2] in [0, 1] -> image (col, row) pixels, where the map's
+        cells sit in the image (valid convolutions trim the border)."""
+        return points * self.point_scale + self.point_offset
 
     def encode(self, frames: torch.Tensor) -> dict[str, torch.Tensor]:
         """frames [N, 3, H, W] -> per-frame features; must include 'rnn_in' [N, F]."""
@@ -64,28 +72,59 @@ class SequenceNet(nn.Module):
         parts = [self.encode(frames[i:i + chunk]) for i in range(0, frames.shape[0], chunk)]
         return {k: torch.cat([p[k] for p in parts]) for k in parts[0]}
 
+    def heads_frames(self, hidden: torch.Tensor, enc: dict[str, torch.Tensor], chunk: int = 0) -> dict[str, torch.Tensor]:
+        """`heads` over many frames, in chunks (the image decoders are most of the cost)."""
+        n = hidden.shape[0]
+        if chunk <= 0 or n <= chunk:
+            return self.heads(hidden, enc)
+        parts = [self.heads(hidden[i:i + chunk], {k: v[i:i + chunk] for k, v in enc.items()})
+                 for i in range(0, n, chunk)]
+        return {k: torch.cat([p[k] for p in parts]) for k in parts[0]}
+
     def forward(self, images: torch.Tensor, joints: torch.Tensor, chunk: int = 0) -> dict[str, torch.Tensor]:
+        """Teacher forcing: encoders and decoders over all B*T frames (in chunks), the LSTM in time."""
         b, t = images.shape[:2]
         enc = self.encode_frames(images.flatten(0, 1), chunk)
         enc = {k: v.unflatten(0, (b, t)) for k, v in enc.items()}
         x = torch.cat([enc["rnn_in"][:, :-1], joints[:, :-1]], dim=-1)
         hidden, _ = self.recurrent.sequence(x)
         now = {k: v[:, :-1].flatten(0, 1) for k, v in enc.items()}
-        out = self.heads(hidden.flatten(0, 1), now)
+        out = self.heads_frames(hidden.flatten(0, 1), now, chunk)
         out = {k: v.unflatten(0, (b, t - 1)) for k, v in out.items()}
         out["hidden"] = hidden
         out.update({f"enc_{k}": v for k, v in enc.items() if k != "rnn_in"})
         return out
 
-    @torch.no_grad()
-    def step(self, image: torch.Tensor, joints: torch.Tensor, state: State = None) -> tuple[dict[str, torch.Tensor], State]:
-        """One closed-loop step: image [B, 3, H, W], joints [B, D] -> next-step predictions."""
+    def forward_stepwise(self, images: torch.Tensor, joints: torch.Tensor) -> dict[str, torch.Tensor]:
+        """The reference: one call per time step, exactly as a closed-loop controller runs the
+        net, but with autograd. `forward` must give the same numbers, faster."""
+        steps, state = [], None
+        for t in range(images.shape[1]):
+            out, state = self._step(images[:, t], joints[:, t], state)
+            steps.append(out)
+        stacked = {k: torch.stack([s[k] for s in steps], dim=1) for k in steps[0]}
+        result = {k: v[:, :-1] for k, v in stacked.items() if not k.startswith("enc_")}
+        result.update({k: v for k, v in stacked.items() if k.startswith("enc_")})
+        return result
+
+    def _step(self, image: torch.Tensor, joints: torch.Tensor, state: State, predict_image: bool = True):
         enc = self.encode(image)
         h, state = self.recurrent.step(torch.cat([enc["rnn_in"], joints], dim=-1), state)
-        out = self.heads(h, enc)
+        out = self.heads(h, enc) if predict_image else self.control_heads(h, enc)
         out["hidden"] = h
         out.update({f"enc_{k}": v for k, v in enc.items() if k != "rnn_in"})
         return out, state
+
+    def control_heads(self, hidden: torch.Tensor, enc: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
+        """The heads a controller needs (no predicted image); nets with a decoder override it."""
+        return self.heads(hidden, enc)
+
+    @torch.no_grad()
+    def step(self, image: torch.Tensor, joints: torch.Tensor, state: State = None,
+             predict_image: bool = False) -> tuple[dict[str, torch.Tensor], State]:
+        """One closed-loop step: image [B, 3, H, W], joints [B, D] -> next-step predictions.
+        The image decoder (half of SPAN's cost) runs only when `predict_image` is asked."""
+        return self._step(image, joints, state, predict_image)
 
 
 def mse(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:

@@ -38,7 +38,9 @@ class DSAELSTM(SequenceNet):
         super().__init__()
         self.joint_dim, self.k, self.recon_size = joint_dim, k, recon_size
         self.smooth_weight, self.two_stage = smooth_weight, two_stage
-        check_k_and_size(k, image_size, [7, 5, 5], [2, 1, 1], model="dsae_lstm")
+        size = check_k_and_size(k, image_size, [7, 5, 5], [2, 1, 1], model="dsae_lstm")
+        # map cell m sits over conv-1 cell m + 4, whose 7x7 window centres at 2 (m + 4) + 3
+        self.point_scale, self.point_offset = 2 * (size - 1), 11.0
         self.encoder = conv_stack([3, 64, 32, k], kernel=[7, 5, 5], stride=[2, 1, 1], last_activation=False)
         self.softmax = SpatialSoftmax(temperature, learnable=True)
         self.decoder = nn.Linear(2 * k, recon_size * recon_size)

@@ -37,5 +37,8 @@ class MRAE(SequenceNet):
         maps = self.to_maps(hidden).view(-1, 64, self.side, self.side)
         return {"joints": self.recurrent.joints(hidden), "image": self.decoder(maps)}
 
+    def control_heads(self, hidden, enc):
+        return {"joints": self.recurrent.joints(hidden)}
+
     def loss_terms(self, out, images, joints):
         return {"image": mse(out["image"], images[:, 1:]), "joints": mse(out["joints"], joints[:, 1:])}

@@ -23,7 +23,8 @@ class SoftmaxLSTM(SequenceNet):
                  channels: Sequence[int] = (32, 32), temperature: float = 1.0):
         super().__init__()
         self.joint_dim, self.k = joint_dim, k
-        check_k_and_size(k, image_size, [3] * (len(channels) + 1), model="softmax_lstm")
+        size = check_k_and_size(k, image_size, [3] * (len(channels) + 1), model="softmax_lstm")
+        self.point_scale, self.point_offset = size - 1, (image_size - size) / 2
         self.encoder = conv_stack([3, *channels, k], last_activation=False)
         self.softmax = SpatialSoftmax(temperature, learnable=True)
         self.recurrent = Recurrent(2 * k + joint_dim, hidden, joint_dim)

@@ -40,6 +40,7 @@ class SPAN(SequenceNet):
         super().__init__()
         self.joint_dim, self.k = joint_dim, k
         self.map_size = check_k_and_size(k, image_size, [3] * (len(channels) + 1))
+        self.point_scale, self.point_offset = self.map_size - 1, (image_size - self.map_size) / 2
         chans = [3, *channels, k]
         self.image_encoder = conv_stack(chans)
         self.key_encoder = conv_stack(chans)
@@ -59,6 +60,10 @@ class SPAN(SequenceNet):
         weighted = self.heatmap(points) * enc["feat"]
         return {"joints": self.recurrent.joints(hidden), "points": points, "image": self.decoder(weighted)}
 
+    def control_heads(self, hidden, enc):
+        points = self.point_head(hidden).view(-1, self.k, 2)
+        return {"joints": self.recurrent.joints(hidden), "points": points}
+
     def loss_terms(self, out, images, joints):
         return {
             "image": mse(out["image"], images[:, 1:]),
@@ -69,4 +74,9 @@ class SPAN(SequenceNet):
     def forward(self, images, joints, chunk: int = 0):
         out = super().forward(images, joints, chunk)
         out.pop("enc_feat")  # large and only needed inside
+        return out
+
+    def forward_stepwise(self, images, joints):
+        out = super().forward_stepwise(images, joints)
+        out.pop("enc_feat")
         return out

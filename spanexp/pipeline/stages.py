@@ -38,3 +38,75 @@ def collect_stage(cfg: DictConfig, progress: bool = True) -> ds.Dataset:
     if cfg.get("preview", True) and not (root / "preview.mp4").is_file():
         preview.write_preview(dataset)
     return dataset
+
+
+# --- training -------------------------------------------------------------------------------
+TRAIN_FORMAT = "spanexp-train/1"
+
+
+def train_key(cfg: DictConfig, dataset: ds.Dataset) -> dict:
+    """Everything that determines the weights (not the logger, not the progress bar)."""
+    trainer = {k: v for k, v in specs.plain(cfg.trainer).items() if k not in ("enable_progress_bar", "threads",
+                                                                             "log_every_n_steps")}
+    return {"format": TRAIN_FORMAT, "dataset": dataset.manifest["key"], "model": specs.plain(cfg.model),
+            "data": specs.plain(cfg.data), "augmentation": specs.plain(cfg.augmentation), "trainer": trainer,
+            "seed": cfg.seed}
+
+
+def train_dir(cfg: DictConfig, dataset: ds.Dataset) -> Path:
+    if cfg.get("run_dir"):
+        return Path(cfg.run_dir)
+    key = train_key(cfg, dataset)
+    return Path(cfg.paths.cache_dir) / "train" / f"{cfg.model.name}-{cfg.task.name}-{io.config_hash(key)}"
+
+
+def train_stage(cfg: DictConfig, progress: bool = True) -> Path:
+    """Train (or find cached, or resume) the model; returns the final checkpoint's path."""
+    from .train import train
+
+    dataset = collect_stage(cfg, progress=progress)
+    return train(cfg, dataset, train_dir(cfg, dataset), train_key(cfg, dataset), progress=progress)
+
+
+# --- evaluation -----------------------------------------------------------------------------
+def checkpoint_for(cfg: DictConfig, progress: bool = True) -> tuple[Path | None, dict]:
+    """The checkpoint to evaluate: ckpt_path, or the cached one of this config (trained first)."""
+    import time as _time
+
+    if str(cfg.policy) != "model":
+        return None, {}
+    if cfg.get("ckpt_path"):
+        path = Path(cfg.ckpt_path)
+        if not path.is_file():
+            raise FileNotFoundError(f"ckpt_path={path} does not exist: give a checkpoint written by spanexp-train "
+                                    "(<run dir>/model.ckpt), or leave ckpt_path unset to train one")
+        return path, {}
+    start = _time.perf_counter()
+    ckpt = train_stage(cfg, progress=progress)
+    train_json = ckpt.parent / "train.json"
+    info = io.read_json(train_json) if train_json.is_file() else {}
+    return ckpt, {"timings": {"train_stage_seconds": round(_time.perf_counter() - start, 2),
+                              "train_seconds": info.get("seconds")},
+                  "train": {"dir": str(ckpt.parent), "metrics": info.get("metrics"), "epochs": info.get("epochs"),
+                            "selection": info.get("selection")}}
+
+
+def eval_dir(cfg: DictConfig, ckpt: Path | None) -> Path:
+    if cfg.get("eval_dir"):
+        return Path(cfg.eval_dir)
+    from .evaluate import eval_key
+
+    who = cfg.model.name if str(cfg.policy) == "model" else str(cfg.policy)
+    name = f"{who}-{cfg.task.name}-{cfg.situation.name}-{io.config_hash(eval_key(cfg, ckpt))}"
+    return Path(cfg.paths.cache_dir) / "eval" / name
+
+
+def eval_stage(cfg: DictConfig, progress: bool = True) -> tuple[dict, Path]:
+    """Evaluate (cached by checkpoint hash + protocol + situation); returns result and its path."""
+    from .evaluate import RESULT, eval_protocol, evaluate
+
+    specs.situation(cfg.situation)
+    eval_protocol(cfg)  # validate before any training
+    ckpt, extra = checkpoint_for(cfg, progress)
+    out = eval_dir(cfg, ckpt)
+    return evaluate(cfg, ckpt, out, extra, progress), out / RESULT

@@ -1,0 +1,119 @@
+"""SPAN training cost on this CPU, measured side by side in one run.
+
+    python benchmarks/train_step.py [--threads 2] [--batch 4] [--reps 2]
+
+One pass = one epoch over 12 sequences x 100 steps of 64x64 images at the batch size.
+Variants, each in a fresh process (so peak RSS is its own):
+  stepwise_fp32    one call per time step (as a closed-loop controller runs it), fp32: the reference
+  batched_fp32     encoders/decoders over all frames of the batch at once, fp32
+  batched_bf16     the same under torch.autocast("cpu", bfloat16)
+  default          the path spanexp-train uses (model/span.yaml + trainer/default.yaml)
+Then one closed-loop step (batch 1, 1 thread).
+
+Last three lines: `speedup_vs_stepwise: <x>`, `peak_mb: <MB>`, `step_ms: <ms>` (of the default path).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import resource
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+
+def one_variant(name: str, threads: int, batch: int, reps: int) -> dict:
+    import torch
+
+    from spanexp.models.registry import build_module
+    from omegaconf import OmegaConf
+
+    torch.set_num_threads(threads)
+    torch.manual_seed(0)
+    cfg = OmegaConf.load(ROOT / "conf/model/span.yaml")
+    cfg.net.joint_dim, cfg.net.image_size, cfg.alpha = 8, 64, 1.0
+    trainer = OmegaConf.load(ROOT / "conf/trainer/default.yaml")
+    module = build_module(OmegaConf.to_container(cfg))
+    if name != "default":
+        module.chunk, module.channels_last = 0, False
+        module.net.to(memory_format=torch.contiguous_format)
+    bf16 = name == "batched_bf16" or (name == "default" and trainer.precision == "bf16-mixed")
+    opt = torch.optim.Adam(module.parameters(), lr=1e-3)
+    images = torch.randint(0, 256, (12, 100, 64, 64, 3), dtype=torch.uint8)
+    joints = torch.rand(12, 100, 8)
+    times = []
+    for _ in range(reps):
+        start = time.perf_counter()
+        for b in range(0, 12, batch):
+            batch_ = (images[b:b + batch], joints[b:b + batch])
+            with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
+                if name == "stepwise_fp32":
+                    x, y = module._batch(batch_)
+                    out = module.net.forward_stepwise(x, y)
+                    loss = sum(module.net.loss_terms(out, x, y).values())
+                else:
+                    loss = module.training_loss(batch_)[0]
+            opt.zero_grad(set_to_none=True)
+            loss.backward()
+            opt.step()
+        times.append(time.perf_counter() - start)
+    peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    return {"variant": name, "seconds": min(times), "peak_mb": peak_mb, "bf16": bf16}
+
+
+def step_ms(threads: int = 1, steps: int = 200) -> float:
+    import torch
+
+    from spanexp.models.registry import build_module
+    from omegaconf import OmegaConf
+
+    torch.set_num_threads(threads)
+    cfg = OmegaConf.load(ROOT / "conf/model/span.yaml")
+    cfg.net.joint_dim, cfg.net.image_size, cfg.alpha = 8, 64, 1.0
+    module = build_module(OmegaConf.to_container(cfg)).eval()
+    image = torch.rand(1, 3, 64, 64)
+    joints = torch.rand(1, 8)
+    state = None
+    for _ in range(20):
+        _, state = module.net.step(image, joints, state)
+    start = time.perf_counter()
+    for _ in range(steps):
+        _, state = module.net.step(image, joints, state)
+    return (time.perf_counter() - start) / steps * 1000
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--batch", type=int, default=4)
+    parser.add_argument("--reps", type=int, default=2)
+    parser.add_argument("--variant", help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.variant:
+        print(json.dumps(one_variant(args.variant, args.threads, args.batch, args.reps)))
+        return
+    rows = []
+    for name in ("stepwise_fp32", "batched_fp32", "batched_bf16", "default"):
+        cmd = [sys.executable, __file__, "--variant", name, "--threads", str(args.threads),
+               "--batch", str(args.batch), "--reps", str(args.reps)]
+        out = subprocess.run(cmd, capture_output=True, text=True, check=True).stdout.strip().splitlines()[-1]
+        row = json.loads(out)
+        rows.append(row)
+        print(f"{name:<14} seconds/pass: {row['seconds']:6.2f}   peak_mb: {row['peak_mb']:7.0f}", flush=True)
+    ref = rows[0]["seconds"]
+    default = rows[-1]
+    for row in rows[1:]:
+        print(f"{row['variant']:<14} x{ref / row['seconds']:.2f} vs stepwise_fp32")
+    ms = step_ms()
+    print(f"closed-loop step (batch 1, 1 thread, fp32): {ms:.2f} ms")
+    print(f"speedup_vs_stepwise: {ref / default['seconds']:.2f}")
+    print(f"peak_mb: {default['peak_mb']:.0f}")
+    print(f"step_ms: {ms:.2f}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,2 @@
+# alpha ablation preset
+value: 10

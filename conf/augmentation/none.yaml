@@ -1,0 +1,4 @@
+image_noise: 0.0
+brightness: 0.0
+contrast: 0.0
+joint_noise: 0.0

@@ -1,0 +1,18 @@
+# SPAN (the paper). Sizes follow the paper / EIPL's SARNN: encoders 3->16->32->k (3x3, valid),
+# k = 5 attention points, LSTM 50. Heatmap exp(-d^2 / heatmap_size) with d in image units.
+name: span
+net:
+  _target_: spanexp.models.span.SPAN
+  joint_dim: ${task.joint_dim}
+  image_size: ${task.image_size}
+  k: 5
+  hidden: 50
+  channels: [16, 32]
+  temperature: 1.0e-4     # sharp spatial softmax (the paper's 2D Softmax)
+  heatmap_size: 0.1
+alpha: ${alpha.value}     # weight of g_f (Eq. 1); override with model.alpha=<float>
+alpha_warmup_epochs: 0    # ramp alpha from 0 over this many epochs (0 = off)
+image_weight: 1.0
+joint_weight: 1.0
+lr: 1.0e-3
+chunk: 100                 # frames per encoder/decoder call in training (0 = all frames of the batch)

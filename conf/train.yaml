@@ -1,0 +1,13 @@
+# spanexp-train: fit `model` on the demos of `task` / `situation` (collected first if missing).
+defaults:
+  - collect
+  - model: span
+  - alpha: paper
+  - trainer: default
+  - logger: csv
+  - data: default
+  - augmentation: none
+  - selection: default
+  - _self_
+
+run_dir: null     # null = cached under paths.cache_dir/train, named by a hash of what sets the weights

@@ -1,0 +1,118 @@
+"""One LightningModule for every net: the paper's loss g = w_i g_i + w_a g_a + alpha g_f
+(each term logged), Adam, the joint bounds kept in the checkpoint, DSAE's two stages."""
+from __future__ import annotations
+
+from typing import Any, Optional
+
+import lightning as L
+import numpy as np
+import torch
+from torch import nn
+
+from .base import SequenceNet
+
+# The loss weight of each term a net may return; `points` is the paper's alpha.
+TERMS = ("image", "joints", "points", "smooth")
+
+
+class SequenceModule(L.LightningModule):
+    def __init__(self, net: SequenceNet, name: str = "span", alpha: float = 1.0, image_weight: float = 1.0,
+                 joint_weight: float = 1.0, lr: float = 1e-3, alpha_warmup_epochs: int = 0,
+                 stage1_fraction: float = 0.5, chunk: int = 0, net_config: Optional[dict] = None,
+                 image_size: int = 64, channels_last: bool = True):
+        super().__init__()
+        if alpha < 0:
+            raise ValueError(f"model.alpha={alpha}: the point-loss weight must be >= 0")
+        if lr <= 0:
+            raise ValueError(f"model.lr={lr} must be > 0")
+        self.net = net
+        self.name = name
+        # NHWC convolutions are faster on this CPU; uint8 NHWC frames become NHWC floats for free.
+        self.channels_last = channels_last
+        if channels_last:
+            self.net.to(memory_format=torch.channels_last)
+        self.weights = {"image": image_weight, "joints": joint_weight, "points": alpha, "smooth": 1.0}
+        self.alpha, self.alpha_warmup_epochs = alpha, alpha_warmup_epochs
+        self.lr, self.chunk, self.stage1_fraction = lr, chunk, stage1_fraction
+        # Plain containers only: checkpoints load with torch.load(weights_only=True).
+        self.save_hyperparameters({"name": name, "alpha": alpha, "image_weight": image_weight,
+                                   "joint_weight": joint_weight, "lr": lr, "alpha_warmup_epochs": alpha_warmup_epochs,
+                                   "stage1_fraction": stage1_fraction, "chunk": chunk,
+                                   "net_config": net_config or {}, "image_size": image_size})
+        self.register_buffer("joint_bounds", torch.zeros(2, net.joint_dim))
+        self.register_buffer("bounds_set", torch.tensor(False))
+        self.augmentation = None
+        self.spanexp_meta: dict[str, Any] = {}  # resolved config etc., written into every checkpoint
+
+    def on_save_checkpoint(self, checkpoint: dict) -> None:
+        checkpoint["spanexp"] = dict(self.spanexp_meta, joint_bounds=self.joint_bounds.tolist())
+
+    def on_load_checkpoint(self, checkpoint: dict) -> None:
+        self.spanexp_meta = dict(checkpoint.get("spanexp", {}))
+
+    # --- data hooks ------------------------------------------------------------------------------
+    def set_bounds(self, bounds: np.ndarray) -> None:
+        self.joint_bounds.copy_(torch.as_tensor(bounds))
+        self.bounds_set.fill_(True)
+
+    def setup(self, stage: str) -> None:
+        dm = getattr(self.trainer, "datamodule", None) if self._trainer is not None else None
+        if dm is not None and getattr(dm, "bounds", None) is not None:
+            self.set_bounds(dm.bounds)
+            self.augmentation = dm.augmentation
+
+    # --- loss --------------------------------------------------------------------------------------
+    def alpha_now(self) -> float:
+        if self.alpha_warmup_epochs <= 0:
+            return self.alpha
+        return self.alpha * min(1.0, (self.current_epoch + 1) / self.alpha_warmup_epochs)
+
+    def compute_loss(self, images: torch.Tensor, joints: torch.Tensor, noisy: Optional[tuple] = None):
+        inputs = noisy if noisy is not None else (images, joints)
+        out = self.net(*inputs, chunk=self.chunk)
+        terms = self.net.loss_terms(out, images, joints)
+        weights = dict(self.weights, points=self.alpha_now())
+        total = sum(weights[k] * v for k, v in terms.items())
+        return total, terms, out
+
+    def _batch(self, batch):
+        from ..data.datamodule import to_model_images
+
+        images_u8, joints = batch
+        return to_model_images(images_u8), joints
+
+    def training_loss(self, batch):
+        images, joints = self._batch(batch)
+        noisy = self.augmentation.apply(images, joints) if self.augmentation is not None else None
+        loss, terms, _ = self.compute_loss(images, joints, noisy)
+        return loss, terms, images.shape[0]
+
+    def training_step(self, batch, batch_idx):
+        loss, terms, n = self.training_loss(batch)
+        if not torch.isfinite(loss):
+            raise FloatingPointError(
+                f"non-finite training loss ({loss.item()}) at epoch {self.current_epoch}, batch {batch_idx}: "
+                "lower model.lr or check the dataset; the last good checkpoint is kept")
+        self.log("train/loss", loss, prog_bar=True, on_epoch=True, on_step=False, batch_size=n)
+        for k, v in terms.items():
+            self.log(f"train/{k}", v, on_epoch=True, on_step=False, batch_size=n)
+        return loss
+
+    def validation_step(self, batch, batch_idx):
+        images, joints = self._batch(batch)
+        loss, terms, _ = self.compute_loss(images, joints)
+        self.log("val/loss", loss, prog_bar=True, batch_size=images.shape[0])
+        for k, v in terms.items():
+            self.log(f"val/{k}", v, batch_size=images.shape[0])
+
+    # --- DSAE stages ---------------------------------------------------------------------------------
+    def on_train_epoch_start(self) -> None:
+        if hasattr(self.net, "set_stage") and getattr(self.net, "two_stage", False):
+            max_epochs = max(1, self.trainer.max_epochs or 1)
+            switch = max(1, int(round(self.stage1_fraction * max_epochs)))
+            stage = 1 if self.current_epoch < switch and max_epochs > 1 else 2
+            if stage != self.net.stage:
+                self.net.set_stage(stage)
+
+    def configure_optimizers(self):
+        return torch.optim.Adam(self.parameters(), lr=self.lr)

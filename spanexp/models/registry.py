@@ -1,0 +1,49 @@
+"""Build a net and its LightningModule from plain config dicts (also from a checkpoint)."""
+from __future__ import annotations
+
+import importlib
+from typing import Any, Mapping
+
+import torch
+
+from .base import SequenceNet
+from .module import SequenceModule
+
+MODULE_KEYS = ("alpha", "image_weight", "joint_weight", "lr", "alpha_warmup_epochs", "stage1_fraction", "chunk")
+
+
+def build_net(net_cfg: Mapping[str, Any]) -> SequenceNet:
+    cfg = dict(net_cfg)
+    target = cfg.pop("_target_", None)
+    if not target:
+        raise ValueError("model.net needs a _target_ naming the net class, e.g. spanexp.models.span.SPAN")
+    module_name, _, cls_name = target.rpartition(".")
+    try:
+        cls = getattr(importlib.import_module(module_name), cls_name)
+    except (ImportError, AttributeError):
+        raise ValueError(f"model.net._target_={target!r} does not name a class") from None
+    try:
+        return cls(**cfg)
+    except TypeError as err:
+        raise ValueError(f"model.net: {err}") from None
+
+
+def build_module(model_cfg: Mapping[str, Any]) -> SequenceModule:
+    """model_cfg: the resolved `model` group (a plain dict)."""
+    net_cfg = dict(model_cfg["net"])
+    net = build_net(net_cfg)
+    kwargs = {k: model_cfg[k] for k in MODULE_KEYS if k in model_cfg}
+    return SequenceModule(net, name=str(model_cfg.get("name", net.name)), net_config=net_cfg,
+                          image_size=int(net_cfg.get("image_size", 64)), **kwargs)
+
+
+def load_checkpoint(path: str) -> tuple[SequenceModule, dict[str, Any]]:
+    """A trained module (eval mode) and the spanexp metadata saved with it."""
+    ckpt = torch.load(path, map_location="cpu", weights_only=True)
+    meta = ckpt.get("spanexp")
+    if meta is None:
+        raise ValueError(f"{path} is not a spanexp checkpoint (no 'spanexp' metadata): train it with spanexp-train")
+    module = build_module(meta["model"])
+    module.load_state_dict(ckpt["state_dict"])
+    module.eval()
+    return module, meta

@@ -1,0 +1,42 @@
+"""Loggers (csv default, tensorboard, wandb offline) with the run's choices as tags/config."""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any, Optional
+
+from omegaconf import DictConfig
+
+
+def make_logger(cfg: DictConfig, save_dir: Path, run_name: str, choices: dict[str, Any],
+                group: Optional[str] = None):
+    """One Lightning logger, writing under `save_dir` only."""
+    kind = str(cfg.logger.kind)
+    if kind == "none":
+        return False
+    if kind == "csv":
+        from lightning.pytorch.loggers import CSVLogger
+
+        return CSVLogger(save_dir=str(save_dir), name="csv", version="")
+    if kind == "tensorboard":
+        from lightning.pytorch.loggers import TensorBoardLogger
+
+        return TensorBoardLogger(save_dir=str(save_dir), name="tensorboard", version="", default_hp_metric=False)
+    if kind == "wandb":
+        from lightning.pytorch.loggers import WandbLogger
+
+        if cfg.logger.get("offline", True):
+            os.environ["WANDB_MODE"] = "offline"  # for the whole process, as wandb reads it
+        tags = [f"{k}={v}" for k, v in choices.items()]
+        return WandbLogger(project=str(cfg.logger.get("project", "spanexp")), entity=cfg.logger.get("entity"),
+                           save_dir=str(save_dir), name=run_name, group=group, tags=tags,
+                           offline=bool(cfg.logger.get("offline", True)), config=choices)
+    raise ValueError(f"logger.kind={kind!r} is unknown: use csv, tensorboard, wandb or none")
+
+
+def finish(logger) -> None:
+    """wandb needs an explicit finish per job in a multirun, or the next job logs into this run."""
+    if logger and type(logger).__name__ == "WandbLogger":
+        import wandb
+
+        wandb.finish()

@@ -1,0 +1,82 @@
+"""The training stage: Lightning fit with checkpoints (last + best), resumable, cached."""
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import torch
+from filelock import FileLock
+from omegaconf import DictConfig
+
+from .. import io
+from ..data import dataset as ds
+from ..data.datamodule import EpisodeDataModule
+from ..models.registry import build_module
+from . import specs, tracking
+
+FINAL = "model.ckpt"
+
+
+def build_datamodule(cfg: DictConfig, dataset: ds.Dataset) -> EpisodeDataModule:
+    return EpisodeDataModule(str(dataset.root), batch_size=int(cfg.data.batch_size),
+                             val_episodes=int(cfg.data.val_episodes), seed=int(cfg.seed),
+                             num_workers=int(cfg.data.num_workers), augmentation=specs.plain(cfg.augmentation),
+                             expect_joint_dim=int(cfg.task.joint_dim), expect_task=str(cfg.task.name))
+
+
+def choices(cfg: DictConfig) -> dict[str, Any]:
+    return {"model": cfg.model.name, "task": cfg.task.name, "situation": cfg.situation.name,
+            "alpha": float(cfg.model.get("alpha", 0.0)), "seed": int(cfg.seed)}
+
+
+def train(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progress: bool = True) -> Path:
+    import lightning as L
+    from lightning.pytorch.callbacks import ModelCheckpoint
+
+    run_dir.mkdir(parents=True, exist_ok=True)
+    final = run_dir / FINAL
+    with FileLock(str(run_dir) + ".lock"):
+        if final.is_file():
+            return final
+        torch.set_num_threads(int(cfg.trainer.get("threads", 2)))
+        L.seed_everything(int(cfg.seed), workers=True, verbose=False)
+        module = build_module(specs.plain(cfg.model))
+        dm = build_datamodule(cfg, dataset)
+        dm.setup("fit")
+        module.set_bounds(dm.bounds)
+        module.spanexp_meta = {"model": specs.plain(cfg.model), "task": specs.plain(cfg.task),
+                               "dataset": str(dataset.root), "dataset_key": dataset.manifest["key"],
+                               "train_key": io.config_hash(key), "choices": choices(cfg),
+                               "train_episodes": dm.train_indices}
+        ckpt_dir = run_dir / "checkpoints"
+        monitor = "val/loss" if dm.val_indices else "train/loss"
+        best = ModelCheckpoint(dirpath=ckpt_dir, filename="best", monitor=monitor, mode="min", save_last=True,
+                               save_top_k=1, enable_version_counter=False)
+        logger = tracking.make_logger(cfg, run_dir, run_dir.name, choices(cfg), group=cfg.get("sweep_name"))
+        tc = cfg.trainer
+        trainer = L.Trainer(
+            default_root_dir=str(run_dir), accelerator="cpu", devices=1, max_epochs=int(tc.max_epochs),
+            precision=tc.precision, gradient_clip_val=tc.gradient_clip_val, logger=logger,
+            log_every_n_steps=int(tc.log_every_n_steps), check_val_every_n_epoch=int(tc.check_val_every_n_epoch),
+            enable_progress_bar=bool(tc.enable_progress_bar) and progress, deterministic=bool(tc.deterministic),
+            callbacks=[best], enable_model_summary=False, num_sanity_val_steps=0,
+        )
+        last = ckpt_dir / "last.ckpt"
+        resume = str(last) if last.is_file() else None
+        if resume:
+            print(f"[spanexp] resuming training from {last}", file=sys.stderr)
+        start = time.perf_counter()
+        try:
+            trainer.fit(module, datamodule=dm, ckpt_path=resume)
+        finally:
+            tracking.finish(logger)
+        seconds = time.perf_counter() - start
+        with io.atomic_path(final) as tmp:
+            trainer.save_checkpoint(tmp)
+        metrics = {k: float(v) for k, v in trainer.callback_metrics.items()}
+        io.write_json(run_dir / "train.json", {"key": key, "seconds": round(seconds, 2), "metrics": metrics,
+                                               "epochs": trainer.current_epoch, "checkpoint": str(final)})
+        return final
