@@ -1,4 +1,4 @@
 # The README's quick default: a short training that fits the 15-minute main job.
 defaults:
   - default
-max_epochs: 60
+max_epochs: 150

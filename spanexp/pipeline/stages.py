@@ -48,9 +48,12 @@ def train_key(cfg: DictConfig, dataset: ds.Dataset) -> dict:
     """Everything that determines the weights (not the logger, not the progress bar)."""
     trainer = {k: v for k, v in specs.plain(cfg.trainer).items() if k not in ("enable_progress_bar", "threads",
                                                                              "log_every_n_steps")}
+    selection = specs.plain(cfg.get("selection")) or {}
+    if selection.get("every_n_epochs", 0) > 0 and "eval" in cfg:  # selection rolls out like evaluation does
+        selection = dict(selection, input_mix=cfg.eval.input_mix, precision=cfg.eval.precision)
     return {"format": TRAIN_FORMAT, "dataset": dataset.manifest["key"], "model": specs.plain(cfg.model),
             "data": specs.plain(cfg.data), "augmentation": specs.plain(cfg.augmentation), "trainer": trainer,
-            "seed": cfg.seed}
+            "selection": selection, "seed": cfg.seed}
 
 
 def train_dir(cfg: DictConfig, dataset: ds.Dataset) -> Path:

@@ -1,7 +1,7 @@
 """The training stage: Lightning fit with checkpoints (last + best), resumable, cached."""
 from __future__ import annotations
 
-import json
+import shutil
 import sys
 import time
 from pathlib import Path
@@ -55,6 +55,10 @@ def train(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progre
         monitor = "val/loss" if dm.val_indices else "train/loss"
         best = ModelCheckpoint(dirpath=ckpt_dir, filename="best", monitor=monitor, mode="min", save_last=True,
                                save_top_k=1, enable_version_counter=False)
+        callbacks = [best]
+        selection = _selection(cfg, run_dir)
+        if selection is not None:
+            callbacks.append(selection)
         logger = tracking.make_logger(cfg, run_dir, run_dir.name, choices(cfg), group=cfg.get("sweep_name"))
         tc = cfg.trainer
         trainer = L.Trainer(
@@ -62,7 +66,7 @@ def train(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progre
             precision=tc.precision, gradient_clip_val=tc.gradient_clip_val, logger=logger,
             log_every_n_steps=int(tc.log_every_n_steps), check_val_every_n_epoch=int(tc.check_val_every_n_epoch),
             enable_progress_bar=bool(tc.enable_progress_bar) and progress, deterministic=bool(tc.deterministic),
-            callbacks=[best], enable_model_summary=False, num_sanity_val_steps=0,
+            callbacks=callbacks, enable_model_summary=False, num_sanity_val_steps=0,
         )
         last = ckpt_dir / "last.ckpt"
         resume = str(last) if last.is_file() else None
@@ -74,9 +78,30 @@ def train(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progre
         finally:
             tracking.finish(logger)
         seconds = time.perf_counter() - start
+        chosen = "last"
         with io.atomic_path(final) as tmp:
-            trainer.save_checkpoint(tmp)
+            if selection is not None and selection.path.is_file():
+                shutil.copyfile(selection.path, tmp)
+                chosen = f"selected (closed-loop success {selection.best[0]:.2f})"
+            else:
+                trainer.save_checkpoint(tmp)
         metrics = {k: float(v) for k, v in trainer.callback_metrics.items()}
-        io.write_json(run_dir / "train.json", {"key": key, "seconds": round(seconds, 2), "metrics": metrics,
-                                               "epochs": trainer.current_epoch, "checkpoint": str(final)})
+        io.write_json(run_dir / "train.json", {
+            "key": key, "seconds": round(seconds, 2), "metrics": metrics, "epochs": trainer.current_epoch,
+            "checkpoint": str(final), "chosen": chosen,
+            "selection": selection.summary() if selection is not None else None})
         return final
+
+
+def _selection(cfg: DictConfig, run_dir: Path):
+    sel = cfg.get("selection")
+    if sel is None or int(sel.every_n_epochs) <= 0 or int(sel.trials_per_position) <= 0:
+        return None
+    from .selection import SELECTED, ClosedLoopSelection
+
+    return ClosedLoopSelection(
+        specs.task_spec(cfg.task), specs.situation(cfg.situation), [s.label for s in specs.positions(cfg.task.taught, "task.taught")],
+        run_dir / SELECTED, every_n_epochs=int(sel.every_n_epochs), start_epoch=int(sel.start_epoch),
+        trials_per_position=int(sel.trials_per_position), seed=int(sel.seed),
+        input_mix=float(cfg.eval.input_mix) if "eval" in cfg else 1.0,
+        precision=str(cfg.eval.precision) if "eval" in cfg else "bf16")

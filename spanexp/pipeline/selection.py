@@ -1,0 +1,87 @@
+"""Checkpoint selection by closed-loop success at the taught positions.
+
+Teacher-forced validation loss does not predict rollout success and success swings between
+checkpoints (DESIGN.md sec. 9), so every N epochs this callback rolls the current weights out
+at the *taught* positions with its own seeds (never untaught positions, never evaluation
+seeds) and keeps the best checkpoint by success, ties broken by lower training loss.
+"""
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+from typing import Any, Optional
+
+import numpy as np
+from lightning.pytorch.callbacks import Callback
+
+from ..eval.rollout import run_trial
+from ..sim import layout
+from ..sim.situation import Situation
+from ..sim.tasks import TaskSpec, Trial
+
+SELECTED = "selected.ckpt"
+
+
+class ClosedLoopSelection(Callback):
+    def __init__(self, task: TaskSpec, situation: Situation, taught: list[str], path: Path, every_n_epochs: int = 10,
+                 start_epoch: int = 20, trials_per_position: int = 2, seed: int = 50000, input_mix: float = 1.0,
+                 precision: str = "bf16"):
+        self.task, self.situation, self.path = task, situation, Path(path)
+        slots = layout.resolve_all(taught)
+        self.trials = [Trial(b, p) for b in slots for p in (slots if task.with_sheet else [None])
+                       for _ in range(trials_per_position)]
+        self.every, self.start, self.seed = every_n_epochs, start_epoch, seed
+        self.input_mix, self.precision = input_mix, precision
+        self.best: Optional[tuple[float, float]] = None
+        self.history: list[dict[str, Any]] = []
+        self.seconds = 0.0
+        self._env = None
+
+    def _due(self, epoch: int) -> bool:
+        return self.every > 0 and bool(self.trials) and epoch >= self.start and epoch % self.every == 0
+
+    def on_train_epoch_end(self, trainer, pl_module) -> None:
+        epoch = trainer.current_epoch + 1
+        if not self._due(epoch) or getattr(pl_module.net, "stage", 0) == 1:
+            return
+        start = time.perf_counter()
+        success = self.rollouts(pl_module)
+        loss = float(trainer.callback_metrics.get("train/loss", float("nan")))
+        self.seconds += time.perf_counter() - start
+        self.history.append({"epoch": epoch, "success": success, "train_loss": loss})
+        pl_module.log("select/success", success, on_epoch=True)
+        score = (success, -loss)
+        if self.best is None or score > self.best:
+            self.best = score
+            tmp = self.path.with_name(f".{self.path.name}.tmp")
+            trainer.save_checkpoint(tmp)
+            os.replace(tmp, self.path)
+            self.history[-1]["selected"] = True
+
+    def rollouts(self, pl_module) -> float:
+        from ..policy.model_policy import ModelPolicy
+        from ..sim.env import make_env
+
+        if self._env is None:
+            self._env = make_env(self.task, self.situation)
+        was_training = pl_module.training
+        policy = ModelPolicy(pl_module, input_mix=self.input_mix, precision=self.precision, threads=1)
+        ok = 0
+        for i, trial in enumerate(self.trials):
+            seed = int(np.random.SeedSequence([self.seed, i]).generate_state(1)[0])
+            ok += run_trial(self._env, policy, trial, seed).success
+        pl_module.train(was_training)
+        return ok / len(self.trials)
+
+    def state_dict(self) -> dict[str, Any]:
+        return {"best": list(self.best) if self.best else None, "history": self.history, "seconds": self.seconds}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        self.best = tuple(state["best"]) if state.get("best") else None
+        self.history = list(state.get("history", []))
+        self.seconds = float(state.get("seconds", 0.0))
+
+    def summary(self) -> dict[str, Any]:
+        return {"history": self.history, "best": list(self.best) if self.best else None,
+                "seconds": round(self.seconds, 2), "trials_per_check": len(self.trials)}

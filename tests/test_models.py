@@ -1,0 +1,120 @@
+"""The four models: configs, Lightning fit, checkpoints, overfitting, batched == step-wise."""
+from __future__ import annotations
+
+import lightning as L
+import numpy as np
+import pytest
+import torch
+from omegaconf import OmegaConf
+
+from spanexp.data.datamodule import EpisodeDataModule
+from spanexp.models.registry import build_module, load_checkpoint
+from spanexp.pipeline import specs
+
+MODELS = ["span", "softmax_lstm", "dsae_lstm", "mrae"]
+
+
+def model_cfg(compose_cfg, name, *overrides):
+    cfg = compose_cfg("train", [f"model={name}", *overrides])
+    return specs.plain(cfg.model)
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_fast_dev_run_and_checkpoint_round_trip(compose_cfg, synthetic, tmp_path, name):
+    module = build_module(model_cfg(compose_cfg, name))
+    dm = EpisodeDataModule(str(synthetic.root), batch_size=2)
+    dm.setup("fit")
+    module.set_bounds(dm.bounds)
+    module.spanexp_meta = {"model": model_cfg(compose_cfg, name)}
+    trainer = L.Trainer(accelerator="cpu", fast_dev_run=True, logger=False, enable_progress_bar=False,
+                        enable_checkpointing=False, default_root_dir=str(tmp_path), enable_model_summary=False)
+    trainer.fit(module, datamodule=dm)
+    path = tmp_path / "m.ckpt"
+    trainer.save_checkpoint(path)
+    torch.load(path, weights_only=True)  # plain containers only
+    back, meta = load_checkpoint(str(path))
+    np.testing.assert_allclose(back.joint_bounds.numpy(), dm.bounds)
+    x = torch.rand(1, 3, 64, 64)
+    j = torch.rand(1, 8)
+    module.eval()
+    assert torch.allclose(back.net.step(x, j)[0]["joints"], module.net.step(x, j)[0]["joints"])
+
+
+# Bound on the joint MSE (normalised joints) after 120 full-batch Adam steps on 4 tiny
+# 32x32 episodes (the untrained nets start at ~0.1-0.4).
+OVERFIT_BOUND = 0.02
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_each_model_overfits_a_tiny_dataset(compose_cfg, synthetic32, name):
+    torch.manual_seed(0)
+    module = build_module(model_cfg(compose_cfg, name, "model.lr=3e-3", "task.image_size=32"))
+    dm = EpisodeDataModule(str(synthetic32.root), batch_size=4)
+    dm.setup("fit")
+    images, joints = module._batch(next(iter(dm.train_dataloader())))
+    if hasattr(module.net, "set_stage"):
+        module.net.set_stage(0)  # joint training of both stages for this check
+    opt = torch.optim.Adam([p for p in module.parameters() if p.requires_grad], lr=3e-3)
+    first = None
+    for _ in range(120):
+        loss, terms, _ = module.compute_loss(images, joints)
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+        first = first if first is not None else float(terms["joints"].detach())
+    last = float(terms["joints"].detach())
+    assert last < OVERFIT_BOUND < first, (first, last)
+
+
+def test_gradients_reach_both_span_encoders(compose_cfg):
+    module = build_module(model_cfg(compose_cfg, "span"))
+    images, joints = torch.rand(2, 4, 3, 64, 64), torch.rand(2, 4, 8)
+    loss, _, _ = module.compute_loss(images, joints)
+    loss.backward()
+    for enc in (module.net.image_encoder, module.net.key_encoder):
+        grads = [p.grad for p in enc.parameters()]
+        assert all(g is not None and g.abs().sum() > 0 for g in grads)
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_batched_equals_stepwise(compose_cfg, name):
+    torch.manual_seed(1)
+    module = build_module(model_cfg(compose_cfg, name))
+    net = module.net.eval()
+    images, joints = torch.rand(2, 7, 64, 64, 3).movedim(-1, -3), torch.rand(2, 7, 8)
+    batched = net(images, joints, chunk=5)
+    stepwise = net.forward_stepwise(images, joints)
+    for key in batched:
+        torch.testing.assert_close(batched[key], stepwise[key], atol=1e-5, rtol=1e-4)
+    # and the closed-loop step (no grad, no decoder) gives the same joints
+    state, outs = None, []
+    for t in range(6):
+        out, state = net.step(images[:, t], joints[:, t], state)
+        outs.append(out["joints"])
+    torch.testing.assert_close(torch.stack(outs, 1), batched["joints"], atol=1e-5, rtol=1e-4)
+    # gradients agree too
+    g = []
+    for fn in (lambda: net(images, joints, chunk=5), lambda: net.forward_stepwise(images, joints)):
+        module.zero_grad()
+        out = fn()
+        sum(net.loss_terms(out, images, joints).values()).backward()
+        g.append(torch.cat([p.grad.flatten() for p in net.parameters() if p.grad is not None]))
+    torch.testing.assert_close(g[0], g[1], atol=1e-5, rtol=1e-3)
+
+
+@pytest.mark.parametrize("override,needle", [
+    (["model.net.k=0"], "k=0"),
+    (["model.alpha=-1"], "alpha=-1"),
+    (["task.image_size=8"], "image_size=8"),
+])
+def test_bad_model_values_fail_clearly(compose_cfg, override, needle):
+    with pytest.raises(ValueError, match=needle):
+        build_module(model_cfg(compose_cfg, "span", *override))
+
+
+def test_unknown_model_lists_options(compose_cfg):
+    from hydra.errors import MissingConfigException
+
+    with pytest.raises(MissingConfigException) as err:
+        compose_cfg("train", ["model=transformer"])
+    assert "span" in str(err.value) or "model/transformer" in str(err.value)
