@@ -8,7 +8,7 @@ Variants, each in a fresh process (so peak RSS is its own):
   batched_fp32     encoders/decoders over all frames of the batch at once, fp32
   batched_bf16     the same under torch.autocast("cpu", bfloat16)
   default          the path spanexp-train uses (model/span.yaml + trainer/default.yaml)
-Then one closed-loop step (batch 1, 1 thread).
+Then one closed-loop step: ModelPolicy.act (batch 1, 1 thread), fp32 and bf16 (eval default).
 
 Last three lines: `speedup_vs_stepwise: <x>`, `peak_mb: <MB>`, `step_ms: <ms>` (of the default path).
 """
@@ -65,24 +65,29 @@ def one_variant(name: str, threads: int, batch: int, reps: int) -> dict:
     return {"variant": name, "seconds": min(times), "peak_mb": peak_mb, "bf16": bf16}
 
 
-def step_ms(threads: int = 1, steps: int = 200) -> float:
+def step_ms(precision: str, threads: int = 1, steps: int = 300) -> float:
+    """One ModelPolicy.act: uint8 frame + joints in, de-normalised joint targets out."""
+    import numpy as np
     import torch
 
     from spanexp.models.registry import build_module
+    from spanexp.policy.model_policy import ModelPolicy
     from omegaconf import OmegaConf
 
     torch.set_num_threads(threads)
     cfg = OmegaConf.load(ROOT / "conf/model/span.yaml")
     cfg.net.joint_dim, cfg.net.image_size, cfg.alpha = 8, 64, 1.0
-    module = build_module(OmegaConf.to_container(cfg)).eval()
-    image = torch.rand(1, 3, 64, 64)
-    joints = torch.rand(1, 8)
-    state = None
-    for _ in range(20):
-        _, state = module.net.step(image, joints, state)
+    module = build_module(OmegaConf.to_container(cfg))
+    module.set_bounds(np.stack([np.zeros(8), np.ones(8)]))
+    policy = ModelPolicy(module, precision=precision)
+    policy.reset()
+    image = np.random.default_rng(0).integers(0, 256, (64, 64, 3), dtype=np.uint8)
+    joints = np.full(8, 0.5)
+    for _ in range(30):
+        policy.act(image, joints)
     start = time.perf_counter()
     for _ in range(steps):
-        _, state = module.net.step(image, joints, state)
+        policy.act(image, joints)
     return (time.perf_counter() - start) / steps * 1000
 
 
@@ -108,8 +113,9 @@ def main() -> None:
     default = rows[-1]
     for row in rows[1:]:
         print(f"{row['variant']:<14} x{ref / row['seconds']:.2f} vs stepwise_fp32")
-    ms = step_ms()
-    print(f"closed-loop step (batch 1, 1 thread, fp32): {ms:.2f} ms")
+    ms32 = step_ms("fp32")
+    ms = step_ms("bf16")
+    print(f"closed-loop step (ModelPolicy.act, batch 1, 1 thread): fp32 {ms32:.2f} ms, bf16 (default) {ms:.2f} ms")
     print(f"speedup_vs_stepwise: {ref / default['seconds']:.2f}")
     print(f"peak_mb: {default['peak_mb']:.0f}")
     print(f"step_ms: {ms:.2f}")

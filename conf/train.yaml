@@ -1,6 +1,7 @@
 # spanexp-train: fit `model` on the demos of `task` / `situation` (collected first if missing).
 defaults:
   - collect
+  - situation@train_situation: default   # the demos are recorded here
   - model: span
   - alpha: paper
   - trainer: default

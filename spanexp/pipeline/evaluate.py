@@ -50,8 +50,10 @@ def make_policy(cfg: DictConfig, env, ckpt: Optional[Path]):
 
     module, meta = load_checkpoint(str(ckpt))
     check_checkpoint(cfg, meta, ckpt)
-    return ModelPolicy(module, input_mix=float(cfg.eval.input_mix), precision=str(cfg.eval.precision),
-                       threads=int(cfg.eval.threads))
+    import torch
+
+    torch.set_num_threads(int(cfg.eval.threads))
+    return ModelPolicy(module, input_mix=float(cfg.eval.input_mix), precision=str(cfg.eval.precision))
 
 
 def check_checkpoint(cfg: DictConfig, meta: dict, ckpt: Path) -> None:

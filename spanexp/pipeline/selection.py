@@ -66,7 +66,7 @@ class ClosedLoopSelection(Callback):
         if self._env is None:
             self._env = make_env(self.task, self.situation)
         was_training = pl_module.training
-        policy = ModelPolicy(pl_module, input_mix=self.input_mix, precision=self.precision, threads=1)
+        policy = ModelPolicy(pl_module, input_mix=self.input_mix, precision=self.precision)
         ok = 0
         for i, trial in enumerate(self.trials):
             seed = int(np.random.SeedSequence([self.seed, i]).generate_state(1)[0])

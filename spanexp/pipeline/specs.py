@@ -71,8 +71,15 @@ def expert(cfg: Mapping[str, Any]) -> ExpertConfig:
     return ec
 
 
+def demo_situation_key(cfg: DictConfig) -> str:
+    """Demos are recorded in `train_situation` when the config has one (train/eval/run: the
+    model is evaluated in `situation` but trained on demos of the training situation), and in
+    `situation` for spanexp-collect."""
+    return "train_situation" if cfg.get("train_situation") is not None else "situation"
+
+
 def collect_spec(cfg: DictConfig) -> CollectSpec:
-    """The demos of `cfg.task` in `cfg.situation` with `cfg.seed`."""
+    """The demos of `cfg.task` in the demo situation with `cfg.seed`."""
     spec = task_spec(cfg.task)
     demos = cfg.task.demos
     blocks = [s.label for s in positions(demos.positions, "task.demos.positions")]
@@ -83,5 +90,5 @@ def collect_spec(cfg: DictConfig) -> CollectSpec:
     seed = cfg.seed
     if not isinstance(seed, int) or isinstance(seed, bool):
         raise ConfigError(f"seed={seed!r} must be an integer")
-    return CollectSpec(spec, situation(cfg.situation), tuple(blocks), tuple(places), per, int(seed),
+    return CollectSpec(spec, situation(cfg[demo_situation_key(cfg)]), tuple(blocks), tuple(places), per, int(seed),
                        expert(cfg.expert))

@@ -23,8 +23,8 @@ def dataset_dir(cfg: DictConfig) -> Path:
 
 
 def collect_command(cfg: DictConfig) -> str:
-    return (f"spanexp-collect task={cfg.task.name} situation={cfg.situation.name} seed={cfg.seed} "
-            f"dataset_dir={dataset_dir(cfg)}")
+    sit = cfg[specs.demo_situation_key(cfg)].name
+    return f"spanexp-collect task={cfg.task.name} situation={sit} seed={cfg.seed} dataset_dir={dataset_dir(cfg)}"
 
 
 def collect_stage(cfg: DictConfig, progress: bool = True) -> ds.Dataset:

@@ -29,6 +29,7 @@ def build_datamodule(cfg: DictConfig, dataset: ds.Dataset) -> EpisodeDataModule:
 
 def choices(cfg: DictConfig) -> dict[str, Any]:
     return {"model": cfg.model.name, "task": cfg.task.name, "situation": cfg.situation.name,
+            "train_situation": cfg[specs.demo_situation_key(cfg)].name,
             "alpha": float(cfg.model.get("alpha", 0.0)), "seed": int(cfg.seed)}
 
 
@@ -100,7 +101,7 @@ def _selection(cfg: DictConfig, run_dir: Path):
     from .selection import SELECTED, ClosedLoopSelection
 
     return ClosedLoopSelection(
-        specs.task_spec(cfg.task), specs.situation(cfg.situation), [s.label for s in specs.positions(cfg.task.taught, "task.taught")],
+        specs.task_spec(cfg.task), specs.situation(cfg[specs.demo_situation_key(cfg)]), [s.label for s in specs.positions(cfg.task.taught, "task.taught")],
         run_dir / SELECTED, every_n_epochs=int(sel.every_n_epochs), start_epoch=int(sel.start_epoch),
         trials_per_position=int(sel.trials_per_position), seed=int(sel.seed),
         input_mix=float(cfg.eval.input_mix) if "eval" in cfg else 1.0,

@@ -15,7 +15,7 @@ class ModelPolicy:
     """`input_mix` = p mixes the measured joints with the net's own last prediction:
     input = p * measured + (1 - p) * predicted (EIPL's closed-loop trick); 1 = measured only."""
 
-    def __init__(self, module: SequenceModule, input_mix: float = 1.0, precision: str = "bf16", threads: int = 1):
+    def __init__(self, module: SequenceModule, input_mix: float = 1.0, precision: str = "bf16"):
         if not 0.0 <= input_mix <= 1.0:
             raise ValueError(f"eval.input_mix={input_mix} must lie in [0, 1] (1 = measured joints only)")
         if precision not in ("bf16", "fp32"):
@@ -27,7 +27,6 @@ class ModelPolicy:
         self.name = module.name
         self.bounds = module.joint_bounds.numpy().astype(np.float64)
         self.input_mix, self.bf16 = input_mix, precision == "bf16"
-        self.threads = threads
         self._state = None
         self._prev: Optional[torch.Tensor] = None
         self._info: dict[str, np.ndarray] = {}
@@ -48,7 +47,6 @@ class ModelPolicy:
     def act(self, image: np.ndarray, joints: np.ndarray) -> np.ndarray:
         if joints.shape[-1] != self.joint_dim:
             raise ValueError(f"the policy takes {self.joint_dim} joint values, got {joints.shape[-1]}")
-        torch.set_num_threads(self.threads)
         j = torch.from_numpy(normalize(np.asarray(joints, np.float64), self.bounds).astype(np.float32))[None]
         if self._prev is not None and self.input_mix < 1.0:
             j = self.input_mix * j + (1.0 - self.input_mix) * self._prev

@@ -1,0 +1,232 @@
+"""Many result.json files -> the paper's tables (CSV + Markdown) and figures.
+
+Reads result files only. A malformed file is reported by path and skipped. Trials of the same
+cell (e.g. several seeds) are pooled: rates are k/n over all their trials.
+"""
+from __future__ import annotations
+
+import json
+import os
+import sys
+from pathlib import Path
+from typing import Iterable, Optional
+
+import pandas as pd
+
+from .. import io
+from ..eval.metrics import normal_halfwidth, wilson
+from . import paper
+
+REQUIRED = ("task", "model", "situation", "trials", "success_rate", "config")
+
+
+def find_results(roots: Iterable[str | os.PathLike]) -> tuple[list[dict], list[tuple[str, str]]]:
+    """Load every result.json under the roots; returns (results, [(path, why skipped)])."""
+    results, bad, seen = [], [], set()
+    for root in roots:
+        for path in sorted(Path(root).rglob("result.json")):
+            try:
+                r = io.read_json(path)
+                missing = [k for k in REQUIRED if k not in r]
+                if missing:
+                    raise ValueError(f"missing keys {missing}")
+                if not isinstance(r["trials"], list) or not all("success" in t for t in r["trials"]):
+                    raise ValueError("trials is not a list of outcomes")
+            except (ValueError, OSError, TypeError) as err:
+                bad.append((str(path), str(err)))
+                continue
+            key = identity(r)
+            if key in seen:  # the job-dir copy and the cached original are one result
+                continue
+            seen.add(key)
+            r["_path"] = str(path)
+            results.append(r)
+    return results, bad
+
+
+def identity(r: dict) -> str:
+    ev = r["config"].get("eval", {})
+    return json.dumps([r["task"], r["model"], r["situation"], r.get("alpha"), r.get("seed"), r.get("checkpoint"),
+                       ev.get("positions"), ev.get("trials_per_position"), ev.get("seed"), ev.get("input_mix")],
+                      sort_keys=True, default=str)
+
+
+def trials_frame(results: list[dict]) -> pd.DataFrame:
+    rows = []
+    for r in results:
+        for t in r["trials"]:
+            rows.append({"task": r["task"], "model": r["model"], "situation": r["situation"],
+                         "alpha": r.get("alpha"), "seed": r.get("seed"), "sweep": r.get("sweep"),
+                         "block_position": t["block_position"], "block_offset": t.get("block_offset"),
+                         "place_position": t.get("place_position"), "taught": bool(t["taught"]),
+                         "place_taught": t.get("place_taught"), "success": bool(t["success"]),
+                         "distance_px": (t.get("attention") or {}).get("mean_object_distance_px"),
+                         "jitter_px": (t.get("attention") or {}).get("mean_jitter_px"),
+                         "labelled": t["block_position"] in "ABCDE" and len(t["block_position"]) == 1})
+    return pd.DataFrame(rows)
+
+
+def _rate(s: pd.Series) -> tuple[Optional[float], str, int]:
+    k, n = int(s.sum()), int(len(s))
+    if n == 0:
+        return None, "", 0
+    lo, hi = wilson(k, n)
+    return 100 * k / n, f"{100 * lo:.1f}-{100 * hi:.1f}", n
+
+
+def _cell(s: pd.Series) -> dict:
+    p, ci, n = _rate(s)
+    hw = 100 * normal_halfwidth(int(s.sum()), n) if n else None
+    return {"rate": p, "wilson99": ci, "paper_style": f"{p:.1f} +- {hw:.1f}" if n else "", "n": n}
+
+
+def table1(df: pd.DataFrame) -> pd.DataFrame:
+    d = df[(df.task == "picking") & (df.situation == "default") & df.labelled]
+    rows = []
+    for model in ["softmax_lstm", "dsae_lstm", "mrae", "span"]:
+        m = d[d.model == model]
+        if m.empty:
+            continue
+        t, u, a = _cell(m[m.taught].success), _cell(m[~m.taught].success), _cell(m.success)
+        pt = paper.TABLE1[model]
+        rows.append({"model": model, "taught_%": t["rate"], "untaught_%": u["rate"], "all_%": a["rate"],
+                     "all_99%_wilson": a["wilson99"], "all_99%_paper_style": a["paper_style"], "n": a["n"],
+                     "paper_taught_%": pt[0], "paper_untaught_%": pt[1], "paper_all_99%": pt[3]})
+    return pd.DataFrame(rows)
+
+
+def table2(df: pd.DataFrame) -> pd.DataFrame:
+    d = df[(df.task == "picking") & (df.model == "span") & df.labelled]
+    d = d[d.alpha.isin(_default_alpha(d))] if "alpha" in d and not d.empty else d
+    rows = []
+    for sit in ["default", "dark", "background", "obstacles"]:
+        m = d[d.situation == sit]
+        if m.empty:
+            continue
+        t, u, a = _cell(m[m.taught].success), _cell(m[~m.taught].success), _cell(m.success)
+        pt = paper.TABLE2[sit]
+        rows.append({"situation": f"{paper.SITUATION_ROMAN[sit]} {sit}", "taught_%": t["rate"],
+                     "untaught_%": u["rate"], "all_%": a["rate"], "all_99%_wilson": a["wilson99"],
+                     "all_99%_paper_style": a["paper_style"], "n": a["n"], "paper_taught_%": pt[0],
+                     "paper_untaught_%": pt[1], "paper_all_99%": pt[3]})
+    return pd.DataFrame(rows)
+
+
+def table3(df: pd.DataFrame) -> pd.DataFrame:
+    d = df[(df.task == "pick_place") & (df.model == "span") & df.labelled]
+    rows = []
+    for sit in ["default", "dark", "background", "obstacles"]:
+        m = d[d.situation == sit]
+        if m.empty:
+            continue
+        row = {"situation": f"{paper.SITUATION_ROMAN[sit]} {sit}"}
+        for name, bt, pt_ in (("taught_to_taught", True, True), ("taught_to_untaught", True, False),
+                              ("untaught_to_taught", False, True), ("untaught_to_untaught", False, False)):
+            row[f"{name}_%"] = _cell(m[(m.taught == bt) & (m.place_taught == pt_)].success)["rate"]
+        a = _cell(m.success)
+        p = paper.TABLE3[sit]
+        row.update({"all_%": a["rate"], "all_99%_wilson": a["wilson99"], "all_99%_paper_style": a["paper_style"],
+                    "n": a["n"], "paper_t2t_%": p[0], "paper_t2u_%": p[1], "paper_u2t_%": p[2], "paper_u2u_%": p[3],
+                    "paper_all_99%": p[5]})
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def _default_alpha(d: pd.DataFrame) -> list:
+    """Table II uses the paper's alpha; an alpha sweep in the same directory does not leak in."""
+    return [1.0] if (d.alpha == 1.0).any() else sorted(d.alpha.dropna().unique().tolist())[:1]
+
+
+def alpha_table(df: pd.DataFrame) -> pd.DataFrame:
+    d = df[(df.task == "picking") & (df.model == "span") & (df.situation == "default") & df.labelled]
+    rows = []
+    for alpha, m in d.groupby("alpha"):
+        a = _cell(m.success)
+        rows.append({"alpha": alpha, "taught_%": _cell(m[m.taught].success)["rate"],
+                     "untaught_%": _cell(m[~m.taught].success)["rate"], "all_%": a["rate"],
+                     "all_99%_wilson": a["wilson99"], "n": a["n"],
+                     "point_to_object_px": m.distance_px.mean(), "point_jitter_px": m.jitter_px.mean()})
+    return pd.DataFrame(rows)
+
+
+def genmap_table(df: pd.DataFrame) -> pd.DataFrame:
+    d = df[(df.task == "picking") & (df.situation == "default")]
+    if d.empty:
+        return pd.DataFrame()
+    g = d.groupby(["model", "block_offset"]).success.agg(["sum", "count"]).reset_index()
+    g["rate_%"] = 100 * g["sum"] / g["count"]
+    return g.rename(columns={"sum": "k", "count": "n"})
+
+
+def write_tables(df: pd.DataFrame, out: Path) -> dict[str, Path]:
+    out.mkdir(parents=True, exist_ok=True)
+    written = {}
+    for name, fn in (("table1", table1), ("table2", table2), ("table3", table3), ("alpha", alpha_table),
+                     ("genmap", genmap_table)):
+        t = fn(df) if not df.empty else pd.DataFrame()
+        if t.empty:
+            continue
+        io.write_bytes(out / f"{name}.csv", t.to_csv(index=False).encode())
+        io.write_bytes(out / f"{name}.md", (t.to_markdown(index=False, floatfmt=".1f") + "\n").encode())
+        written[name] = out / f"{name}.md"
+    return written
+
+
+def write_figures(df: pd.DataFrame, out: Path) -> dict[str, Path]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out.mkdir(parents=True, exist_ok=True)
+    figs = {}
+    d = df[(df.task == "picking") & (df.situation == "default") & df.labelled]
+    if not d.empty:
+        g = d.groupby(["model", "block_position"]).success.mean().unstack(0) * 100
+        ax = g.plot(kind="bar", figsize=(6, 3.5), rot=0)
+        ax.set_ylabel("success %")
+        ax.set_title("Picking: success per block position (taught A, C, E)")
+        figs["per_position"] = _save(ax.figure, out / "success_per_position.png")
+    gm = genmap_table(df)
+    if not gm.empty and gm.block_offset.nunique() > 5:
+        fig, ax = plt.subplots(figsize=(6, 3.5))
+        for model, m in gm.groupby("model"):
+            ax.plot(100 * m.block_offset, m["rate_%"], "o-", label=model, ms=3)
+        for x in (-18, 0, 18):
+            ax.axvline(x, color="k", lw=0.5, ls=":")
+        ax.set_xlabel("block offset from C (cm); dotted = taught A, C, E")
+        ax.set_ylabel("success %")
+        ax.legend(fontsize=8)
+        figs["genmap"] = _save(fig, out / "genmap.png")
+    at = alpha_table(df) if not df.empty else pd.DataFrame()
+    if len(at) > 1:
+        fig, ax = plt.subplots(figsize=(5, 3.5))
+        ax.plot(at.alpha.astype(float), at.point_jitter_px, "o-", label="jitter (px)")
+        ax.plot(at.alpha.astype(float), at.point_to_object_px, "s-", label="point-object distance (px)")
+        ax.set_xscale("symlog", linthresh=0.1)
+        ax.set_xlabel("alpha")
+        ax2 = ax.twinx()
+        ax2.plot(at.alpha.astype(float), at["all_%"], "k^--", label="success %")
+        ax2.set_ylabel("success %")
+        ax.legend(fontsize=8, loc="upper left")
+        figs["alpha"] = _save(fig, out / "alpha_stability.png")
+    return figs
+
+
+def _save(fig, path: Path) -> Path:
+    import matplotlib.pyplot as plt
+
+    with io.atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=120, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
+def aggregate(roots: list[str], out: Path, figures: bool = True) -> dict:
+    results, bad = find_results(roots)
+    for path, why in bad:
+        print(f"[spanexp-aggregate] skipped {path}: {why}", file=sys.stderr)
+    df = trials_frame(results)
+    tables = write_tables(df, out / "tables")
+    figs = write_figures(df, out / "figures") if figures and not df.empty else {}
+    return {"results": len(results), "skipped": bad, "tables": tables, "figures": figs}

@@ -1,0 +1,14 @@
+# Table III: pick-and-place, SPAN, the four situations, 25 block/place combinations x 10
+# trials each, reported in the four taught/untaught categories.
+#   spanexp-run -cd sweeps -cn table3
+# Jobs: 4 (1 training on 27 demos, 4 evaluations of 250 trials).
+defaults:
+  - /run
+  - /sweep_base
+  - override /task: pick_place
+  - _self_
+sweep_name: table3
+hydra:
+  sweeper:
+    params:
+      situation: default,dark,background,obstacles

@@ -1,0 +1,92 @@
+"""Closed-loop evaluation and the cached job: expert upper bound, hold-still floor, caching,
+bad inputs, kill and resume."""
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from spanexp.eval.metrics import normal_halfwidth, wilson
+from spanexp.pipeline import stages
+from tests.conftest import ROOT
+
+QUICK = ["eval.trials_per_position=2", "eval.videos=false", "task.demos.per_position=1", "trainer=smoke",
+         "selection=off", "preview=false"]
+
+
+def test_paper_interval_is_the_normal_approximation():
+    assert round(100 * normal_halfwidth(24, 50), 1) == 18.2  # Table I: 48.0 +- 18.2 %
+    lo, hi = wilson(50, 50)
+    assert hi == 1.0 and 0.85 < lo < 0.92
+
+
+def test_expert_scores_and_holding_still_does_not(compose_cfg):
+    result, path = stages.eval_stage(compose_cfg("eval", ["policy=expert", *QUICK, "eval.videos=true"]), progress=False)
+    assert result["success_rate"]["all"] >= 0.98 and len(result["trials"]) == 10
+    assert result["success_rate"]["taught"] == 1.0 and result["interval_99"]["all"]["n"] == 10
+    assert (path.parent / "rollout_A.mp4").stat().st_size > 1000 and (path.parent / "attention_strip.png").is_file()
+    held, _ = stages.eval_stage(compose_cfg("eval", ["policy=hold", *QUICK]), progress=False)
+    assert held["success_rate"]["all"] == 0.0
+
+
+def test_pick_place_categories(compose_cfg):
+    result, _ = stages.eval_stage(compose_cfg("eval", ["policy=expert", "task=pick_place", "eval.trials_per_position=1",
+                                                       "eval.videos=false", "eval.positions=[A,B]",
+                                                       "eval.places=[C,D]"]), progress=False)
+    rates = result["success_rate"]
+    assert len(result["trials"]) == 4
+    assert {"taught_to_taught", "taught_to_untaught", "untaught_to_taught", "untaught_to_untaught"} <= set(rates)
+    assert rates["all"] == 1.0
+
+
+def test_model_job_is_cached_and_trains_once_over_situations(compose_cfg, tmp_path):
+    results = []
+    for sit in ("default", "dark"):
+        cfg = compose_cfg("run", [*QUICK, f"situation={sit}", "eval.positions=[A,B]", "eval.trials_per_position=1",
+                                  "logger=none"])
+        results.append(stages.eval_stage(cfg, progress=False))
+    (r1, p1), (r2, p2) = results
+    assert r1["checkpoint"] == r2["checkpoint"]  # one training, two evaluations
+    assert p1 != p2 and r2["situation"] == "dark"
+    train_dirs = list((tmp_path / "runs" / "train").glob("span-picking-*[!k]"))
+    assert len([d for d in train_dirs if d.is_dir()]) == 1
+    mtime = p1.stat().st_mtime
+    again, _ = stages.eval_stage(compose_cfg("run", [*QUICK, "eval.positions=[A,B]", "eval.trials_per_position=1",
+                                                     "logger=none"]), progress=False)
+    assert p1.stat().st_mtime == mtime and again["trials"] == r1["trials"]  # no work redone
+    for t in r1["trials"]:
+        assert {"block_position", "taught", "success", "seed"} <= set(t)
+    assert {"taught", "untaught", "all"} <= set(r1["success_rate"]) and "interval_99" in r1
+    assert r1["provenance"]["versions"]["torch"] and "commit" in r1["provenance"]["git"]
+
+
+def _run_cli(module, args, **kw):
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    return subprocess.run([sys.executable, "-m", module, *args], cwd=ROOT, env=env, capture_output=True,
+                          text=True, timeout=300, **kw)
+
+
+def test_bad_eval_inputs_fail_clearly(tmp_path, compose_cfg):
+    out = _run_cli("spanexp.eval", [f"paths.root={tmp_path}", f"ckpt_path={tmp_path}/nope.ckpt"])
+    assert out.returncode == 2 and "nope.ckpt does not exist" in out.stderr
+    out = _run_cli("spanexp.eval", [f"paths.root={tmp_path}", "policy=expert", "eval.positions=[A,F]"])
+    assert out.returncode == 2 and "unknown position 'F'" in out.stderr and "A, B, C, D, E" in out.stderr
+    out = _run_cli("spanexp.eval", [f"paths.root={tmp_path}", "policy=expert", "eval.trials_per_position=0"])
+    assert out.returncode == 2 and "trials_per_position=0" in out.stderr
+
+
+def test_checkpoint_of_another_task_is_refused(compose_cfg):
+    cfg = compose_cfg("run", [*QUICK, "logger=none"])
+    ckpt = stages.train_stage(cfg, progress=False)
+    bad = compose_cfg("eval", [*QUICK, f"ckpt_path={ckpt}", "task.joint_dim=9"])
+    with pytest.raises(ValueError, match="takes 8 joint values"):
+        stages.eval_stage(bad, progress=False)
+    other = compose_cfg("eval", [*QUICK, f"ckpt_path={ckpt}", "model=mrae"])
+    with pytest.raises(ValueError, match="holds a span model"):
+        stages.eval_stage(other, progress=False)
