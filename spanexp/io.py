@@ -21,6 +21,10 @@ import numpy as np
 _EPOCH = (1980, 1, 1, 0, 0, 0)
 
 
+class CorruptArtefact(RuntimeError):
+    """A file on disk is truncated, altered or of the wrong shape; the message says how to rebuild it."""
+
+
 @contextmanager
 def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     """Yield a temporary path beside `path`; rename it over `path` only if the block succeeds."""

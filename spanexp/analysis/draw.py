@@ -93,3 +93,37 @@ def write_pca(path: str | os.PathLike, states: list[np.ndarray], labels: list[st
         fig.savefig(tmp, format="png")
     plt.close(fig)
     return path
+
+
+def write_joint_plot(path: str | os.PathLike, true: np.ndarray, pred: np.ndarray, title: str) -> Path:
+    """true [T, D], pred [T-1, D] (pred[t] is the prediction for t+1), one panel per joint."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .. import io
+
+    d = true.shape[1]
+    fig, axes = plt.subplots(2, (d + 1) // 2, figsize=(12, 4.5), sharex=True)
+    for j, ax in enumerate(axes.flat[:d]):
+        ax.plot(true[:, j], "k-", lw=1, label="true")
+        ax.plot(np.arange(1, len(pred) + 1), pred[:, j], "r--", lw=1, label="predicted")
+        ax.set_title("gripper" if j == d - 1 else f"j{j + 1}", fontsize=9)
+    axes.flat[0].legend(fontsize=7)
+    fig.suptitle(title)
+    fig.tight_layout()
+    path = Path(path)
+    with io.atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=110)
+    plt.close(fig)
+    return path
+
+
+def write_image_pairs(path: str | os.PathLike, true: np.ndarray, pred: np.ndarray, every: int = 11,
+                      size: int = 128) -> Path:
+    """Top row true frames t+1, bottom row predicted frames, uint8 [T, H, W, 3] each."""
+    idx = range(0, len(pred), every)
+    top = np.concatenate([upscale(true[i], size) for i in idx], axis=1)
+    bottom = np.concatenate([upscale(pred[i], size) for i in idx], axis=1)
+    return write_png(path, np.concatenate([top, bottom], axis=0))

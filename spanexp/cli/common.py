@@ -6,12 +6,12 @@ import sys
 from pathlib import Path
 from typing import Callable
 
-from ..data.episode import CorruptArtefact
+from ..io import CorruptArtefact
 from ..pipeline.specs import ConfigError
 
 # Absolute, so that `python -m spanexp.x`, the console scripts and tests all find it.
 CONFIG_PATH = str(Path(__file__).resolve().parents[2] / "conf")
-USER_ERRORS = (ConfigError, CorruptArtefact, FileNotFoundError, ValueError)
+USER_ERRORS = (ConfigError, CorruptArtefact, FileNotFoundError, ValueError, FloatingPointError)
 
 
 def friendly(name: str) -> Callable:

@@ -39,7 +39,15 @@ def build_module(model_cfg: Mapping[str, Any]) -> SequenceModule:
 
 def load_checkpoint(path: str) -> tuple[SequenceModule, dict[str, Any]]:
     """A trained module (eval mode) and the spanexp metadata saved with it."""
-    ckpt = torch.load(path, map_location="cpu", weights_only=True)
+    from ..io import CorruptArtefact
+
+    try:
+        ckpt = torch.load(path, map_location="cpu", weights_only=True)
+    except FileNotFoundError:
+        raise
+    except Exception as err:  # torch raises several types for a damaged zip/pickle
+        raise CorruptArtefact(f"{path}: unreadable checkpoint ({type(err).__name__}: {str(err)[:200]}). Rebuild it "
+                              "with spanexp-train (same overrides), after deleting its run directory") from None
     meta = ckpt.get("spanexp")
     if meta is None:
         raise ValueError(f"{path} is not a spanexp checkpoint (no 'spanexp' metadata): train it with spanexp-train")

@@ -1,6 +1,7 @@
 """The training stage: Lightning fit with checkpoints (last + best), resumable, cached."""
 from __future__ import annotations
 
+import os
 import shutil
 import sys
 import time
@@ -15,9 +16,30 @@ from .. import io
 from ..data import dataset as ds
 from ..data.datamodule import EpisodeDataModule
 from ..models.registry import build_module
-from . import specs, tracking
+from . import provenance, specs, tracking
 
 FINAL = "model.ckpt"
+
+
+def _atomic_checkpoint_class():
+    from lightning.pytorch.callbacks import ModelCheckpoint
+
+    class AtomicModelCheckpoint(ModelCheckpoint):
+        """Lightning writes checkpoints in place; a kill mid-write would leave a truncated
+        last.ckpt that breaks the resume. Write beside it, then rename."""
+
+        def _save_checkpoint(self, trainer, filepath: str) -> None:
+            tmp = f"{filepath}.tmp"
+            trainer.save_checkpoint(tmp, self.save_weights_only)
+            if trainer.is_global_zero:
+                os.replace(tmp, filepath)
+            self._last_global_step_saved = trainer.global_step
+            self._last_checkpoint_saved = filepath
+            if trainer.is_global_zero:
+                for logger in trainer.loggers:
+                    logger.after_save_checkpoint(self)
+
+    return AtomicModelCheckpoint
 
 
 def build_datamodule(cfg: DictConfig, dataset: ds.Dataset) -> EpisodeDataModule:
@@ -35,12 +57,14 @@ def choices(cfg: DictConfig) -> dict[str, Any]:
 
 def train(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progress: bool = True) -> Path:
     import lightning as L
-    from lightning.pytorch.callbacks import ModelCheckpoint
+
+    ModelCheckpoint = _atomic_checkpoint_class()
 
     run_dir.mkdir(parents=True, exist_ok=True)
     final = run_dir / FINAL
     with FileLock(str(run_dir) + ".lock"):
         if final.is_file():
+            _verify(final, run_dir)
             return final
         torch.set_num_threads(int(cfg.trainer.get("threads", 2)))
         L.seed_everything(int(cfg.seed), workers=True, verbose=False)
@@ -87,11 +111,25 @@ def train(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progre
             else:
                 trainer.save_checkpoint(tmp)
         metrics = {k: float(v) for k, v in trainer.callback_metrics.items()}
-        io.write_json(run_dir / "train.json", {
+        from ..models.registry import load_checkpoint
+        from .figures import training_figures
+
+        figures = training_figures(load_checkpoint(str(final))[0], dataset, run_dir)
+        io.write_json(run_dir / "train.json", {"figures": figures, "sha256": io.sha256_file(final),
+                                               "command": f"spanexp-train {' '.join(provenance.overrides())}",
             "key": key, "seconds": round(seconds, 2), "metrics": metrics, "epochs": trainer.current_epoch,
             "checkpoint": str(final), "chosen": chosen,
             "selection": selection.summary() if selection is not None else None})
         return final
+
+
+def _verify(final: Path, run_dir: Path) -> None:
+    """A cached checkpoint must match the checksum recorded when it was written."""
+    info_path = run_dir / "train.json"
+    info = io.read_json(info_path) if info_path.is_file() else {}
+    if info.get("sha256") and io.sha256_file(final) != info["sha256"]:
+        raise io.CorruptArtefact(f"{final}: checksum differs from {info_path} (altered or truncated). Rebuild it: "
+                                 f"rm -r {run_dir} and re-run {info.get('command', 'spanexp-train')}")
 
 
 def _selection(cfg: DictConfig, run_dir: Path):

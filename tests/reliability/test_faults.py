@@ -1,0 +1,51 @@
+"""Training faults and integrity: a NaN loss stops the job clearly; checksums catch edits;
+bad configs fail before any work with one message naming field, value and options."""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import pytest
+
+from spanexp.pipeline import stages
+from tests.conftest import ROOT
+
+TINY = ["task.demos.per_position=1", "trainer=smoke", "selection=off", "preview=false", "logger=none"]
+
+
+def _cli(module, args):
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    return subprocess.run([sys.executable, "-m", module, *args], cwd=ROOT, env=env, capture_output=True, text=True,
+                          timeout=300)
+
+
+def test_nan_loss_stops_with_a_clear_message(tmp_path):
+    out = _cli("spanexp.train", [f"paths.root={tmp_path}", *TINY, "model.lr=1e12", "trainer.max_epochs=30",
+                                 "trainer.gradient_clip_val=null"])
+    assert out.returncode == 2, out.stderr[-2000:]
+    assert "non-finite training loss" in out.stderr
+    assert not list(tmp_path.rglob("model.ckpt"))  # no final checkpoint from a broken run
+
+
+def test_altered_cached_checkpoint_is_caught(compose_cfg):
+    cfg = compose_cfg("train", TINY)
+    ckpt = stages.train_stage(cfg, progress=False)
+    data = bytearray(ckpt.read_bytes())
+    data[-100] ^= 0xFF
+    ckpt.write_bytes(bytes(data))
+    with pytest.raises(RuntimeError, match="checksum differs.*rm -r"):
+        stages.train_stage(cfg, progress=False)
+
+
+@pytest.mark.parametrize("override,needle", [
+    ("eval.trials_per_position=0", "trials_per_position=0"),
+    ("eval.positions=[0.5]", "off the workspace"),
+    ("model.net.k=0", "k=0"),
+    ("situation.table_rgba=[2,0,0,1]", "table_rgba"),
+    ("eval.input_mix=1.5", "input_mix=1.5"),
+])
+def test_bad_config_fails_before_work(tmp_path, override, needle):
+    out = _cli("spanexp.run", [f"paths.root={tmp_path}", *TINY, override])
+    assert out.returncode == 2 and needle in out.stderr, out.stderr[-2000:]
+    assert not (tmp_path / "runs" / "train").exists()  # nothing was trained

@@ -1,0 +1,77 @@
+"""Kill -9 a real job during training and during evaluation; the re-run finishes it, and a
+truncated or altered artefact is caught with its path and the command that rebuilds it."""
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from tests.conftest import ROOT
+
+BASE = ["task.demos.per_position=1", "trainer=smoke", "selection=off", "preview=false", "logger=none",
+        "eval.positions=[A,B,C]", "eval.trials_per_position=2", "eval.videos=false"]
+
+
+def _start(tmp_path, extra):
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    return subprocess.Popen([sys.executable, "-m", "spanexp.run", f"paths.root={tmp_path}", *BASE, *extra],
+                            cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+
+def _wait_for(pattern: str, root: Path, timeout: float = 300) -> Path:
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        hits = list(root.glob(pattern))
+        if hits:
+            return hits[0]
+        time.sleep(0.05)
+    raise TimeoutError(pattern)
+
+
+def _finish(tmp_path, extra) -> tuple[str, dict]:
+    proc = _start(tmp_path, extra)
+    out = proc.communicate(timeout=600)[0]
+    assert proc.returncode == 0, out[-3000:]
+    results = [p for p in (tmp_path / "runs" / "eval").rglob("result.json")]
+    assert len(results) == 1
+    return out, json.loads(results[0].read_text())
+
+
+def test_kill_during_training_resumes_from_last_checkpoint(tmp_path):
+    extra = ["trainer.max_epochs=8"]
+    proc = _start(tmp_path, extra)
+    _wait_for("runs/train/*/checkpoints/last.ckpt", tmp_path)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert not list((tmp_path / "runs").rglob("model.ckpt"))
+    out, result = _finish(tmp_path, extra)
+    assert "resuming training from" in out
+    assert len(result["trials"]) == 6 and set(result["success_rate"]) >= {"taught", "untaught", "all"}
+    assert not list(tmp_path.rglob("*.tmp"))
+
+
+def test_kill_during_evaluation_then_complete_result(tmp_path):
+    proc = _start(tmp_path, [])
+    _wait_for("runs/eval/*", tmp_path)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert not list((tmp_path / "runs" / "eval").rglob("result.json"))  # no partial result, ever
+    out, result = _finish(tmp_path, [])
+    assert "resuming training" not in out  # the finished checkpoint was reused
+    assert len(result["trials"]) == 6
+
+
+def test_truncated_checkpoint_is_reported_with_path(tmp_path):
+    out, result = _finish(tmp_path, [])
+    ckpt = Path(result["checkpoint"])
+    ckpt.write_bytes(ckpt.read_bytes()[:1000])
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    bad = subprocess.run([sys.executable, "-m", "spanexp.eval", f"paths.root={tmp_path}", f"ckpt_path={ckpt}",
+                          *BASE], cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
+    assert bad.returncode == 2 and str(ckpt) in bad.stderr and "spanexp-train" in bad.stderr

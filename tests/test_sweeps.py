@@ -1,0 +1,101 @@
+"""Sweeps compose to their stated job counts; tiny multiruns really run through joblib and
+submitit_local; aggregation builds a table; malformed results are skipped; notebooks run."""
+from __future__ import annotations
+
+import itertools
+import json
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from spanexp.analysis import aggregate as agg
+from tests.conftest import CONF, ROOT
+
+SWEEPS = ROOT / "sweeps"
+
+
+def compose_sweep(name: str, root: Path):
+    from hydra import compose, initialize_config_dir
+
+    with initialize_config_dir(version_base="1.3", config_dir=str(CONF)):
+        return compose(config_name=name, return_hydra_config=True,
+                       overrides=[f"hydra.searchpath=[file://{SWEEPS}]", f"paths.root={root}"])
+
+
+@pytest.mark.parametrize("name", ["table1", "table2", "table3", "alpha", "genmap"])
+def test_sweep_composes_to_stated_job_count(name, tmp_path):
+    cfg = compose_sweep(name, tmp_path)
+    params = cfg.hydra.sweeper.params
+    counts = [len(str(v).split(",")) for v in params.values()]
+    jobs = 1
+    for c in counts:
+        jobs *= c
+    stated = int(re.search(r"# Jobs: (\d+)", (SWEEPS / f"{name}.yaml").read_text()).group(1))
+    assert jobs == stated
+    assert cfg.sweep_name == name and cfg.trainer.max_epochs >= 100 and cfg.eval.trials_per_position == 10
+    # every job's override composes too
+    for combo in itertools.product(*[str(v).split(",") for v in params.values()]):
+        from hydra import compose, initialize_config_dir
+
+        with initialize_config_dir(version_base="1.3", config_dir=str(CONF)):
+            job = compose(config_name=name, overrides=[f"hydra.searchpath=[file://{SWEEPS}]", f"paths.root={tmp_path}",
+                                                       *[f"{k}={v}" for k, v in zip(params.keys(), combo)]])
+        assert job.model.name and job.situation.name
+
+
+TINY = ["task.demos.per_position=1", "trainer=smoke", "selection=off", "preview=false", "eval.positions=[A,B]",
+        "eval.trials_per_position=1", "eval.videos=false", "logger=csv", "threads=one"]
+
+
+def _multirun(tmp_path, launcher: str, sweep_dir: Path) -> subprocess.CompletedProcess:
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    cmd = [sys.executable, "-m", "spanexp.run", "-m", "model=span,softmax_lstm", f"hydra/launcher={launcher}",
+           f"paths.root={tmp_path}", f"hydra.sweep.dir={sweep_dir}", "sweep_name=tiny", *TINY]
+    return subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
+
+
+@pytest.mark.parametrize("launcher", ["local", "local_submitit"])
+def test_tiny_multirun_end_to_end_and_aggregate(tmp_path, launcher):
+    sweep_dir = tmp_path / "multirun" / "tiny"
+    out = _multirun(tmp_path, launcher, sweep_dir)
+    assert out.returncode == 0, out.stderr[-3000:]
+    results = sorted(sweep_dir.rglob("result.json"))
+    assert len([p for p in results if "runs" not in p.parts]) == 2
+    (sweep_dir / "broken").mkdir()
+    (sweep_dir / "broken" / "result.json").write_text("{not json")
+    summary = agg.aggregate([str(sweep_dir)], tmp_path / "results")
+    assert summary["results"] == 2
+    assert [p for p, _ in summary["skipped"]] == [str(sweep_dir / "broken" / "result.json")]
+    table = (tmp_path / "results" / "tables" / "table1.csv").read_text()
+    assert "span" in table and "softmax_lstm" in table and "paper_taught_%" in table
+
+
+def test_notebooks_execute(tmp_path):
+    import jupytext
+    import nbclient
+
+    fixture = tmp_path / "results"
+    _fixture_results(fixture)
+    for name in ("aggregate", "attention"):
+        nb = jupytext.read(ROOT / "notebooks" / f"{name}.py")
+        os.environ["SPANEXP_RESULTS"] = str(fixture)
+        os.environ["SPANEXP_RESULT"] = str(fixture / "a" / "result.json")
+        nbclient.NotebookClient(nb, timeout=120, kernel_name="python3",
+                                resources={"metadata": {"path": str(ROOT)}}).execute()
+        assert any(c.get("outputs") for c in nb.cells if c.cell_type == "code")
+
+
+def _fixture_results(root: Path) -> None:
+    """Two small result files with the real schema (hand-made: the notebooks only read them)."""
+    for sub, model, ok in (("a", "span", [1, 1, 1, 1, 1]), ("b", "softmax_lstm", [1, 0, 1, 0, 0])):
+        trials = [{"block_position": p, "block_offset": (i - 2) * 0.09, "taught": p in "ACE", "success": bool(s),
+                   "seed": i, "attention": {"mean_object_distance_px": 2.0, "mean_jitter_px": 0.5}}
+                  for i, (p, s) in enumerate(zip("ABCDE", ok))]
+        r = {"task": "picking", "model": model, "situation": "default", "alpha": 1.0, "seed": 0, "trials": trials,
+             "success_rate": {"all": sum(ok) / 5}, "config": {"eval": {"trials_per_position": 1}}, "figures": {}}
+        (root / sub).mkdir(parents=True)
+        (root / sub / "result.json").write_text(json.dumps(r))
