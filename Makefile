@@ -8,7 +8,7 @@ BIN := $(VENV)/bin
 TORCH_SPEC ?= torch==2.13.0
 export MUJOCO_GL ?= egl
 
-.PHONY: setup quickstart test test-slow bench clean
+.PHONY: setup quickstart test test-slow bench paper clean
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -22,7 +22,7 @@ $(VENV)/.installed: pyproject.toml | $(BIN)/python
 setup: $(VENV)/.installed
 
 quickstart: setup
-	$(BIN)/spanexp-collect n_workers=2
+	$(BIN)/spanexp-run
 
 test: setup
 	$(BIN)/python -m pytest -q
@@ -36,3 +36,6 @@ bench: setup
 
 clean:
 	rm -rf $(VENV) outputs multirun
+
+paper: setup
+	PATH="$(CURDIR)/$(BIN):$$PATH" sweeps/paper.sh

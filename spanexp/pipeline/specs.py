@@ -92,3 +92,24 @@ def collect_spec(cfg: DictConfig) -> CollectSpec:
         raise ConfigError(f"seed={seed!r} must be an integer")
     return CollectSpec(spec, situation(cfg[demo_situation_key(cfg)]), tuple(blocks), tuple(places), per, int(seed),
                        expert(cfg.expert))
+
+
+def validate_model(cfg: DictConfig) -> None:
+    """Build the net once (cheap) so a bad model value fails before demos are collected."""
+    from ..models.registry import build_module
+
+    try:
+        build_module(plain(cfg.model))
+    except (ValueError, TypeError) as err:
+        raise ConfigError(str(err)) from None
+
+
+def validate_eval(cfg: DictConfig) -> None:
+    ev = cfg.eval
+    mix = float(ev.input_mix)
+    if not 0.0 <= mix <= 1.0:
+        raise ConfigError(f"eval.input_mix={mix} must lie in [0, 1] (1 = feed back the measured joints only)")
+    if str(ev.precision) not in ("bf16", "fp32"):
+        raise ConfigError(f"eval.precision={ev.precision!r}: use bf16 or fp32")
+    if str(cfg.policy) not in ("model", "expert", "hold"):
+        raise ConfigError(f"policy={cfg.policy!r} is unknown: use model, expert or hold")

@@ -67,6 +67,7 @@ def train_stage(cfg: DictConfig, progress: bool = True) -> Path:
     """Train (or find cached, or resume) the model; returns the final checkpoint's path."""
     from .train import train
 
+    specs.validate_model(cfg)
     dataset = collect_stage(cfg, progress=progress)
     return train(cfg, dataset, train_dir(cfg, dataset), train_key(cfg, dataset), progress=progress)
 
@@ -108,8 +109,11 @@ def eval_stage(cfg: DictConfig, progress: bool = True) -> tuple[dict, Path]:
     """Evaluate (cached by checkpoint hash + protocol + situation); returns result and its path."""
     from .evaluate import RESULT, eval_protocol, evaluate
 
-    specs.situation(cfg.situation)
-    eval_protocol(cfg)  # validate before any training
+    specs.situation(cfg.situation)  # validate everything before any work
+    eval_protocol(cfg)
+    specs.validate_eval(cfg)
+    if str(cfg.policy) == "model":
+        specs.validate_model(cfg)
     ckpt, extra = checkpoint_for(cfg, progress)
     out = eval_dir(cfg, ckpt)
     return evaluate(cfg, ckpt, out, extra, progress), out / RESULT

@@ -78,13 +78,18 @@ def train(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progre
                                "train_episodes": dm.train_indices}
         ckpt_dir = run_dir / "checkpoints"
         monitor = "val/loss" if dm.val_indices else "train/loss"
+        # Without validation data the checkpoint must be taken at the end of each training epoch
+        # (Lightning would otherwise wait for a validation loop that never runs).
         best = ModelCheckpoint(dirpath=ckpt_dir, filename="best", monitor=monitor, mode="min", save_last=True,
-                               save_top_k=1, enable_version_counter=False)
+                               save_top_k=1, enable_version_counter=False,
+                               save_on_train_epoch_end=not dm.val_indices)
         callbacks = [best]
         selection = _selection(cfg, run_dir)
         if selection is not None:
             callbacks.append(selection)
         logger = tracking.make_logger(cfg, run_dir, run_dir.name, choices(cfg), group=cfg.get("sweep_name"))
+        if logger:
+            logger.log_hyperparams({**choices(cfg), "sweep": cfg.get("sweep_name")})
         tc = cfg.trainer
         trainer = L.Trainer(
             default_root_dir=str(run_dir), accelerator="cpu", devices=1, max_epochs=int(tc.max_epochs),
