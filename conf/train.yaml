@@ -9,6 +9,7 @@ defaults:
   - data: default
   - augmentation: none
   - selection: default
+  - threads: null        # threads=one for two jobs at once on 2 cores
   - _self_
 
 run_dir: null     # null = cached under paths.cache_dir/train, named by a hash of what sets the weights

@@ -18,12 +18,13 @@ from tests.conftest import CONF, ROOT
 SWEEPS = ROOT / "sweeps"
 
 
-def compose_sweep(name: str, root: Path):
+def compose_sweep(name: str, root: Path, overrides: tuple = ()):
+    """As `spanexp-run -cd sweeps -cn <name>` composes it: sweeps/ first, conf/ on the search path."""
     from hydra import compose, initialize_config_dir
 
-    with initialize_config_dir(version_base="1.3", config_dir=str(CONF)):
+    with initialize_config_dir(version_base="1.3", config_dir=str(SWEEPS)):
         return compose(config_name=name, return_hydra_config=True,
-                       overrides=[f"hydra.searchpath=[file://{SWEEPS}]", f"paths.root={root}"])
+                       overrides=[f"hydra.searchpath=[file://{CONF}]", f"paths.root={root}", *overrides])
 
 
 @pytest.mark.parametrize("name", ["table1", "table2", "table3", "alpha", "genmap"])
@@ -39,11 +40,7 @@ def test_sweep_composes_to_stated_job_count(name, tmp_path):
     assert cfg.sweep_name == name and cfg.trainer.max_epochs >= 100 and cfg.eval.trials_per_position == 10
     # every job's override composes too
     for combo in itertools.product(*[str(v).split(",") for v in params.values()]):
-        from hydra import compose, initialize_config_dir
-
-        with initialize_config_dir(version_base="1.3", config_dir=str(CONF)):
-            job = compose(config_name=name, overrides=[f"hydra.searchpath=[file://{SWEEPS}]", f"paths.root={tmp_path}",
-                                                       *[f"{k}={v}" for k, v in zip(params.keys(), combo)]])
+        job = compose_sweep(name, tmp_path, tuple(f"{k}={v}" for k, v in zip(params.keys(), combo)))
         assert job.model.name and job.situation.name
 
 
