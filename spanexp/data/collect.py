@@ -1,0 +1,188 @@
+"""Record scripted-expert demonstrations into a dataset directory.
+
+Deterministic for a seed (episode i draws its noise from SeedSequence([seed, i, attempt])),
+resumable (finished episodes are atomic files and are kept), and parallel over processes.
+"""
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any, Iterable, Optional
+
+import numpy as np
+from filelock import FileLock
+from tqdm import tqdm
+
+from .. import io
+from ..sim import layout
+from ..sim.expert import Expert, ExpertConfig
+from ..sim.situation import Situation
+from ..sim.tasks import TaskSpec, Trial
+from . import dataset as ds
+from . import episode as ep
+
+MAX_ATTEMPTS = 3
+
+
+@dataclass(frozen=True)
+class CollectSpec:
+    task: TaskSpec
+    situation: Situation
+    positions: tuple[str, ...] = layout.TAUGHT
+    places: tuple[str, ...] = ()
+    per_position: int = 4
+    seed: int = 0
+    expert: ExpertConfig = field(default_factory=ExpertConfig)
+
+    def trials(self) -> list[Trial]:
+        blocks = layout.resolve_all(self.positions)
+        if not self.task.with_sheet:
+            return [Trial(b) for b in blocks for _ in range(self.per_position)]
+        places = layout.resolve_all(self.places or self.positions)
+        return [Trial(b, p) for b in blocks for p in places for _ in range(self.per_position)]
+
+    def key(self) -> dict[str, Any]:
+        """Everything that determines the bytes of the dataset."""
+        return {"format": ds.FORMAT, **asdict(self)}
+
+
+_WORKER: dict[str, Any] = {}
+
+
+def _env_for(task: TaskSpec, situation: Situation):
+    from ..sim.env import make_env
+
+    key = (task, situation)
+    if _WORKER.get("key") != key:
+        if "env" in _WORKER:
+            _WORKER["env"].close()
+        env = make_env(task, situation)
+        _WORKER.update(key=key, env=env, expert=Expert(env.physics.model.ptr, task.episode_steps))
+    return _WORKER["env"], _WORKER["expert"]
+
+
+def record_episode(spec: CollectSpec, index: int, trial: Trial) -> ep.Episode:
+    """Run the expert once; retry with fresh noise if it fails (a human would redo the demo)."""
+    env, expert = _env_for(spec.task, spec.situation)
+    expert.cfg = spec.expert
+    for attempt in range(MAX_ATTEMPTS):
+        ss = np.random.SeedSequence([spec.seed, index, attempt])
+        env_seed, expert_seed = ss.generate_state(2)
+        ts = env.reset(trial, int(env_seed))
+        expert.reset(env.task.block_xy, env.task.sheet_xy if spec.task.with_sheet else None,
+                     np.random.default_rng(int(expert_seed)))
+        frames, joints, targets, block, hand = [], [], [], [], []
+        for step in range(spec.task.episode_steps):
+            obs = ts.observation
+            frames.append(obs["image"])
+            joints.append(obs["joints"])
+            block.append(obs["block_pos"])
+            hand.append(obs["hand_pos"])
+            if step == spec.task.episode_steps - 1:
+                break
+            action = expert.act(step)
+            targets.append(action.astype(np.float32))
+            ts = env.step(action)
+        success = env.success()
+        if success:
+            break
+    targets.append(targets[-1])
+    meta = {
+        "name": ds.episode_name(index),
+        "task": spec.task.name,
+        "situation": spec.situation.name,
+        "block_position": trial.block.label,
+        "block_offset": trial.block.offset,
+        "place_position": trial.place.label if trial.place else None,
+        "seed": spec.seed,
+        "attempt": attempt,
+        "success": bool(success),
+    }
+    extras = {"targets": np.stack(targets), "block_pos": np.stack(block), "hand_pos": np.stack(hand)}
+    if spec.task.with_sheet:
+        extras["sheet_pos"] = np.array([*env.task.sheet_xy, 0.0], dtype=np.float32)
+    return ep.Episode(np.stack(frames), np.stack(joints), meta, extras)
+
+
+def _record_and_save(args: tuple[CollectSpec, int, Trial, str]) -> dict[str, Any]:
+    spec, index, trial, root = args
+    episode = record_episode(spec, index, trial)
+    sha = ep.save(Path(root) / ds.episode_name(index), episode)
+    return _entry(index, episode, sha)
+
+
+def _entry(index: int, episode: ep.Episode, sha: str) -> dict[str, Any]:
+    m = episode.meta
+    return {
+        "file": ds.episode_name(index),
+        "sha256": sha,
+        "steps": episode.steps,
+        "block_position": m["block_position"],
+        "place_position": m.get("place_position"),
+        "success": m["success"],
+    }
+
+
+def _existing(root: Path, index: int) -> Optional[dict[str, Any]]:
+    """A finished episode from an interrupted run, if it is intact (else it is redone)."""
+    path = root / ds.episode_name(index)
+    if not path.is_file():
+        return None
+    try:
+        episode = ep.load(path)
+    except ep.CorruptArtefact:
+        path.unlink()
+        return None
+    return _entry(index, episode, io.sha256_file(path))
+
+
+def collect(spec: CollectSpec, root: str | os.PathLike, n_workers: int = 1, command: str = "",
+            progress: bool = True) -> ds.Dataset:
+    """Collect (or finish collecting) the dataset for `spec` into `root`; returns it."""
+    root = Path(root)
+    root.mkdir(parents=True, exist_ok=True)
+    with FileLock(str(root) + ".lock"):
+        if ds.is_complete(root):
+            return ds.open_dataset(root)
+        trials = spec.trials()
+        entries: dict[int, dict[str, Any]] = {}
+        todo = []
+        for i, trial in enumerate(trials):
+            found = _existing(root, i)
+            if found is not None:
+                entries[i] = found
+            else:
+                todo.append((spec, i, trial, str(root)))
+        start = time.perf_counter()
+        bar = tqdm(total=len(trials), initial=len(entries), desc=f"collect {spec.task.name}/{spec.situation.name}",
+                   unit="ep", disable=not progress)
+        for entry in _run(todo, n_workers):
+            entries[int(entry["file"][8:12])] = entry
+            bar.update(1)
+        bar.close()
+        info = {
+            "task": spec.task.name,
+            "situation": spec.situation.name,
+            "seed": spec.seed,
+            "image_size": spec.task.image_size,
+            "joint_dim": 8,
+            "episode_steps": spec.task.episode_steps,
+            "spec": spec.key(),
+            "key": io.config_hash(spec.key()),
+            "command": command,
+            "collect_seconds": round(time.perf_counter() - start, 2),
+        }
+        return ds.write_manifest(root, [entries[i] for i in range(len(trials))], info)
+
+
+def _run(todo: list, n_workers: int) -> Iterable[dict[str, Any]]:
+    if n_workers <= 1 or len(todo) <= 1:
+        for item in todo:
+            yield _record_and_save(item)
+        return
+    ctx = mp.get_context("spawn")  # fresh processes: no inherited GL contexts
+    with ctx.Pool(min(n_workers, len(todo))) as pool:
+        yield from pool.imap_unordered(_record_and_save, todo)

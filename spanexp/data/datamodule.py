@@ -1,0 +1,122 @@
+"""A LightningDataModule over a dataset directory (ours or one imported from EIPL's layout).
+
+Split by episode; joint bounds fitted on the training episodes only, kept by the model in
+its checkpoint so that a policy in the loop de-normalises with the same numbers.
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from typing import Optional
+
+import lightning as L
+import numpy as np
+import torch
+from torch.utils.data import DataLoader, Dataset, TensorDataset
+
+from . import dataset as ds
+
+
+@dataclass(frozen=True)
+class Augmentation:
+    """Noise on the *inputs* only; targets stay clean (as EIPL trains SARNN)."""
+
+    image_noise: float = 0.0      # std of Gaussian pixel noise, images in [0, 1]
+    brightness: float = 0.0       # per-sequence brightness shift, U(-b, b)
+    contrast: float = 0.0         # per-sequence contrast scale, U(1 - c, 1 + c)
+    joint_noise: float = 0.0      # std of Gaussian noise on normalised joints
+
+    def active(self) -> bool:
+        return any((self.image_noise, self.brightness, self.contrast, self.joint_noise))
+
+    def apply(self, images: torch.Tensor, joints: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """images [B, T, 3, H, W] float, joints [B, T, D]; returns noisy copies."""
+        if not self.active():
+            return images, joints
+        b = images.shape[0]
+        shape = (b, 1, 1, 1, 1)
+        if self.contrast:
+            mean = images.mean(dim=(1, 2, 3, 4), keepdim=True)
+            scale = 1 + (torch.rand(shape, device=images.device) * 2 - 1) * self.contrast
+            images = (images - mean) * scale + mean
+        if self.brightness:
+            images = images + (torch.rand(shape, device=images.device) * 2 - 1) * self.brightness
+        if self.image_noise:
+            images = images + torch.randn_like(images) * self.image_noise
+        if self.joint_noise:
+            joints = joints + torch.randn_like(joints) * self.joint_noise
+        return images.clamp(0, 1), joints
+
+
+def fit_bounds(joints: np.ndarray, margin: float = 0.05, min_range: float = 1e-3) -> np.ndarray:
+    """[2, D] (min, max) over episodes and time, widened by `margin` of the range on each side."""
+    lo, hi = joints.min(axis=(0, 1)), joints.max(axis=(0, 1))
+    span = np.maximum(hi - lo, min_range)
+    return np.stack([lo - margin * span, hi + margin * span]).astype(np.float32)
+
+
+def normalize(joints, bounds):
+    return (joints - bounds[0]) / (bounds[1] - bounds[0])
+
+
+def denormalize(joints, bounds):
+    return joints * (bounds[1] - bounds[0]) + bounds[0]
+
+
+def split_episodes(n: int, val_episodes: int, seed: int) -> tuple[list[int], list[int]]:
+    if not 0 <= val_episodes < n:
+        raise ValueError(f"data.val_episodes={val_episodes}: must be in [0, {n - 1}] for a dataset of {n} episodes")
+    order = np.random.default_rng(seed).permutation(n)
+    return sorted(order[val_episodes:].tolist()), sorted(order[:val_episodes].tolist())
+
+
+class EpisodeDataModule(L.LightningDataModule):
+    """Whole episodes in memory (12 x 100 x 64 x 64 x 3 bytes = 15 MB): uint8 images, joints."""
+
+    def __init__(self, dataset_dir: str, batch_size: int = 4, val_episodes: int = 0, seed: int = 0,
+                 num_workers: int = 0, augmentation: Optional[dict] = None, expect_joint_dim: Optional[int] = None,
+                 expect_task: Optional[str] = None):
+        super().__init__()
+        self.dataset_dir = str(dataset_dir)
+        if batch_size < 1:
+            raise ValueError(f"data.batch_size={batch_size} must be >= 1")
+        self.batch_size, self.val_episodes, self.seed, self.num_workers = batch_size, val_episodes, seed, num_workers
+        self.augmentation = Augmentation(**(augmentation or {}))
+        self.expect_joint_dim, self.expect_task = expect_joint_dim, expect_task
+        self.bounds: Optional[np.ndarray] = None
+        self._train: Optional[Dataset] = None
+        self._val: Optional[Dataset] = None
+
+    def setup(self, stage: Optional[str] = None) -> None:
+        if self._train is not None:
+            return
+        data = ds.open_dataset(self.dataset_dir)
+        if self.expect_joint_dim is not None and data.joint_dim != self.expect_joint_dim:
+            raise ValueError(f"dataset {data.root} has joint_dim={data.joint_dim}, the model expects "
+                             f"{self.expect_joint_dim} (task.joint_dim): use a dataset of this task")
+        if self.expect_task and data.task not in (self.expect_task, "imported"):
+            raise ValueError(f"dataset {data.root} was recorded for task={data.task}, not {self.expect_task}")
+        images, joints = data.arrays()
+        train_idx, val_idx = split_episodes(len(data), self.val_episodes, self.seed)
+        self.bounds = fit_bounds(joints[train_idx])
+        norm = normalize(joints, self.bounds).astype(np.float32)
+        images_t = torch.from_numpy(images)  # uint8 [N, T, H, W, 3]; converted per batch
+        joints_t = torch.from_numpy(norm)
+        self._train = TensorDataset(images_t[train_idx], joints_t[train_idx])
+        self._val = TensorDataset(images_t[val_idx], joints_t[val_idx]) if val_idx else None
+        self.train_indices, self.val_indices = train_idx, val_idx
+
+    def train_dataloader(self) -> DataLoader:
+        g = torch.Generator().manual_seed(self.seed)
+        return DataLoader(self._train, batch_size=self.batch_size, shuffle=True, generator=g,
+                          num_workers=self.num_workers, drop_last=False)
+
+    def val_dataloader(self):
+        if self._val is None:
+            return []
+        return DataLoader(self._val, batch_size=self.batch_size, num_workers=self.num_workers)
+
+
+def to_model_images(images_uint8: torch.Tensor) -> torch.Tensor:
+    """uint8 [..., H, W, 3] -> float [..., 3, H, W] in [0, 1]."""
+    return images_uint8.movedim(-1, -3).float().div_(255.0)
