@@ -80,6 +80,12 @@ def _cell(s: pd.Series) -> dict:
     return {"rate": p, "wilson99": ci, "paper_style": f"{p:.1f} +- {hw:.1f}" if n else "", "n": n}
 
 
+def _taught_untaught_all(m: pd.DataFrame) -> dict:
+    t, u, a = _cell(m[m.taught].success), _cell(m[~m.taught].success), _cell(m.success)
+    return {"taught_%": t["rate"], "untaught_%": u["rate"], "all_%": a["rate"], "all_99%_wilson": a["wilson99"],
+            "all_99%_paper_style": a["paper_style"], "n": a["n"]}
+
+
 def table1(df: pd.DataFrame) -> pd.DataFrame:
     d = df[(df.task == "picking") & (df.situation == "default") & df.labelled]
     rows = []
@@ -87,10 +93,8 @@ def table1(df: pd.DataFrame) -> pd.DataFrame:
         m = d[d.model == model]
         if m.empty:
             continue
-        t, u, a = _cell(m[m.taught].success), _cell(m[~m.taught].success), _cell(m.success)
         pt = paper.TABLE1[model]
-        rows.append({"model": model, "taught_%": t["rate"], "untaught_%": u["rate"], "all_%": a["rate"],
-                     "all_99%_wilson": a["wilson99"], "all_99%_paper_style": a["paper_style"], "n": a["n"],
+        rows.append({"model": model, **_taught_untaught_all(m),
                      "paper_taught_%": pt[0], "paper_untaught_%": pt[1], "paper_all_99%": pt[3]})
     return pd.DataFrame(rows)
 
@@ -103,12 +107,9 @@ def table2(df: pd.DataFrame) -> pd.DataFrame:
         m = d[d.situation == sit]
         if m.empty:
             continue
-        t, u, a = _cell(m[m.taught].success), _cell(m[~m.taught].success), _cell(m.success)
         pt = paper.TABLE2[sit]
-        rows.append({"situation": f"{paper.SITUATION_ROMAN[sit]} {sit}", "taught_%": t["rate"],
-                     "untaught_%": u["rate"], "all_%": a["rate"], "all_99%_wilson": a["wilson99"],
-                     "all_99%_paper_style": a["paper_style"], "n": a["n"], "paper_taught_%": pt[0],
-                     "paper_untaught_%": pt[1], "paper_all_99%": pt[3]})
+        rows.append({"situation": f"{paper.SITUATION_ROMAN[sit]} {sit}", **_taught_untaught_all(m),
+                     "paper_taught_%": pt[0], "paper_untaught_%": pt[1], "paper_all_99%": pt[3]})
     return pd.DataFrame(rows)
 
 
@@ -155,7 +156,8 @@ def genmap_table(df: pd.DataFrame) -> pd.DataFrame:
         return pd.DataFrame()
     g = d.groupby(["model", "block_offset"]).success.agg(["sum", "count"]).reset_index()
     g["rate_%"] = 100 * g["sum"] / g["count"]
-    return g.rename(columns={"sum": "k", "count": "n"})
+    g["block_offset"] = (100 * g["block_offset"]).round(1)
+    return g.rename(columns={"sum": "k", "count": "n", "block_offset": "offset_cm"})
 
 
 def write_tables(df: pd.DataFrame, out: Path) -> dict[str, Path]:
@@ -188,10 +190,10 @@ def write_figures(df: pd.DataFrame, out: Path) -> dict[str, Path]:
         ax.set_title("Picking: success per block position (taught A, C, E)")
         figs["per_position"] = _save(ax.figure, out / "success_per_position.png")
     gm = genmap_table(df)
-    if not gm.empty and gm.block_offset.nunique() > 5:
+    if not gm.empty and gm.offset_cm.nunique() > 5:
         fig, ax = plt.subplots(figsize=(6, 3.5))
         for model, m in gm.groupby("model"):
-            ax.plot(100 * m.block_offset, m["rate_%"], "o-", label=model, ms=3)
+            ax.plot(m.offset_cm, m["rate_%"], "o-", label=model, ms=3)
         for x in (-18, 0, 18):
             ax.axvline(x, color="k", lw=0.5, ls=":")
         ax.set_xlabel("block offset from C (cm); dotted = taught A, C, E")
