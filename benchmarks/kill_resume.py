@@ -85,9 +85,12 @@ def main() -> None:
         launch(clean).wait()
         full = time.perf_counter() - start
         kills = resumes = 0
-        for _ in range(args.kills):
+        # Each resume has less left to do, so kill early enough to land: U(1 s, half the full run).
+        for _ in range(3 * args.kills):
+            if kills == args.kills:
+                break
             proc = launch(killed)
-            time.sleep(rng.uniform(0.2, 0.9) * full)
+            time.sleep(rng.uniform(1.0, 0.5 * full))
             if proc.poll() is None:
                 os.killpg(proc.pid, signal.SIGKILL)
                 kills += 1

@@ -20,6 +20,7 @@ import os
 from pathlib import Path
 
 import pandas as pd
+from IPython.display import display
 
 from spanexp.analysis import aggregate as agg
 

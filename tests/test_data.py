@@ -1,13 +1,11 @@
 """Recorded episodes: disk round trip, EIPL layout, determinism, resume after a kill, bad input."""
 from __future__ import annotations
 
-import json
 import os
 import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest

@@ -2,13 +2,9 @@
 bad inputs, kill and resume."""
 from __future__ import annotations
 
-import json
 import os
-import signal
 import subprocess
 import sys
-import time
-from pathlib import Path
 
 import pytest
 

@@ -5,7 +5,6 @@ import lightning as L
 import numpy as np
 import pytest
 import torch
-from omegaconf import OmegaConf
 
 from spanexp.data.datamodule import EpisodeDataModule
 from spanexp.models.registry import build_module, load_checkpoint

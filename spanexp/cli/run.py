@@ -5,7 +5,6 @@ directory holds one result per job for `spanexp-aggregate`.
 """
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 
 import hydra

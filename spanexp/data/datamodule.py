@@ -5,7 +5,6 @@ its checkpoint so that a policy in the loop de-normalises with the same numbers.
 """
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass
 from typing import Optional
 

@@ -7,7 +7,6 @@ from typing import Any, Optional
 import lightning as L
 import numpy as np
 import torch
-from torch import nn
 
 from .base import SequenceNet
 

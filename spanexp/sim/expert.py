@@ -12,7 +12,7 @@ from typing import Optional
 
 import numpy as np
 
-from . import arm, layout
+from . import arm
 from .ik import IK
 
 GRASP_Z = 0.034  # TCP height at the grasp: pads centred on the lower half of the 62 mm block

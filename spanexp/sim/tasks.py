@@ -10,7 +10,6 @@ from dataclasses import dataclass
 from typing import Optional
 
 import numpy as np
-from dm_control.rl import control
 from dm_control.suite import base
 
 from . import arm, layout, scene
@@ -69,7 +68,7 @@ class IiwaTask(base.Task):
     # --- episode set-up -------------------------------------------------------------------
     def initialize_episode(self, physics) -> None:
         ids = self._lookup(physics)
-        m, d = physics.model, physics.data
+        d = physics.data
         d.qpos[ids["arm_q"]] = arm.HOME
         d.qpos[ids["finger_q"]] = 0.0
         d.qvel[:] = 0.0

@@ -10,8 +10,6 @@ import sys
 import time
 from pathlib import Path
 
-import pytest
-
 from tests.conftest import ROOT
 
 BASE = ["task.demos.per_position=1", "trainer=smoke", "selection=off", "preview=false", "logger=none",
