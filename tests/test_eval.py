@@ -86,3 +86,15 @@ def test_checkpoint_of_another_task_is_refused(compose_cfg):
     other = compose_cfg("eval", [*QUICK, f"ckpt_path={ckpt}", "model=mrae"])
     with pytest.raises(ValueError, match="holds a span model"):
         stages.eval_stage(other, progress=False)
+
+
+def test_cli_multirun_over_situations_trains_once(tmp_path):
+    args = ["-m", "situation=default,dark", f"paths.root={tmp_path}", f"hydra.sweep.dir={tmp_path}/multirun/s",
+            *QUICK, "eval.positions=[A]", "eval.trials_per_position=1", "logger=none"]
+    out = _run_cli("spanexp.run", args)
+    assert out.returncode == 0, out.stderr[-3000:]
+    assert len(list((tmp_path / "multirun" / "s").glob("*/result.json"))) == 2
+    trained = [d for d in (tmp_path / "runs" / "train").iterdir() if d.is_dir()]
+    assert len(trained) == 1 and (trained[0] / "model.ckpt").is_file()
+    evals = [d for d in (tmp_path / "runs" / "eval").iterdir() if d.is_dir()]
+    assert len(evals) == 2

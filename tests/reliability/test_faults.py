@@ -49,3 +49,34 @@ def test_bad_config_fails_before_work(tmp_path, override, needle):
     out = _cli("spanexp.run", [f"paths.root={tmp_path}", *TINY, override])
     assert out.returncode == 2 and needle in out.stderr, out.stderr[-2000:]
     assert not (tmp_path / "runs" / "train").exists()  # nothing was trained
+
+
+def test_disk_full_while_writing_keeps_the_previous_file(tmp_path, monkeypatch):
+    import errno
+
+    from spanexp import io
+
+    target = tmp_path / "result.json"
+    io.write_json(target, {"v": 1})
+
+    def full(self, data):  # the disk fills up half-way through the new file
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr("pathlib.Path.write_bytes", full)
+    with pytest.raises(OSError, match="No space"):
+        io.write_json(target, {"v": 2})
+    monkeypatch.undo()
+    assert io.read_json(target) == {"v": 1}
+    assert [p.name for p in tmp_path.iterdir()] == ["result.json"]  # no temp file left behind
+
+
+def test_same_checkpoint_same_seeds_same_outcomes(compose_cfg, tmp_path):
+    cfg = compose_cfg("train", TINY)
+    ckpt = stages.train_stage(cfg, progress=False)
+    outcomes = []
+    for k in range(2):
+        ev = compose_cfg("eval", [*TINY, f"ckpt_path={ckpt}", "eval.positions=[A,C]", "eval.trials_per_position=2",
+                                  "eval.videos=false", f"eval_dir={tmp_path}/eval{k}"])
+        result, _ = stages.eval_stage(ev, progress=False)
+        outcomes.append([(t["seed"], t["success"], t.get("attention")) for t in result["trials"]])
+    assert outcomes[0] == outcomes[1]
