@@ -6,3 +6,17 @@ import os
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 __version__ = "0.1.0"
+
+
+def _register_resolvers() -> None:
+    """`${spanexp_cwd:}`: the launch directory, usable where Hydra's own `${hydra:runtime.cwd}`
+    is not (the sweeper resolves `hydra.sweep.dir` before any job's HydraConfig exists)."""
+    try:
+        from omegaconf import OmegaConf
+    except ImportError:  # pragma: no cover - omegaconf is a dependency
+        return
+    if not OmegaConf.has_resolver("spanexp_cwd"):
+        OmegaConf.register_new_resolver("spanexp_cwd", os.getcwd)
+
+
+_register_resolvers()

@@ -89,11 +89,14 @@ def test_checkpoint_of_another_task_is_refused(compose_cfg):
 
 
 def test_cli_multirun_over_situations_trains_once(tmp_path):
-    args = ["-m", "situation=default,dark", f"paths.root={tmp_path}", f"hydra.sweep.dir={tmp_path}/multirun/s",
-            *QUICK, "eval.positions=[A]", "eval.trials_per_position=1", "logger=none"]
-    out = _run_cli("spanexp.run", args)
+    """Launched as a user would, from a directory, with the default paths (root = that directory)."""
+    args = ["-m", "situation=default,dark", *QUICK, "eval.positions=[A]", "eval.trials_per_position=1", "logger=none"]
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    env.pop("SPANEXP_ROOT", None)
+    out = subprocess.run([sys.executable, "-m", "spanexp.run", *args], cwd=tmp_path, env=env, capture_output=True,
+                         text=True, timeout=300)
     assert out.returncode == 0, out.stderr[-3000:]
-    assert len(list((tmp_path / "multirun" / "s").glob("*/result.json"))) == 2
+    assert len(list((tmp_path / "multirun").glob("*/*/*/result.json"))) == 2
     trained = [d for d in (tmp_path / "runs" / "train").iterdir() if d.is_dir()]
     assert len(trained) == 1 and (trained[0] / "model.ckpt").is_file()
     evals = [d for d in (tmp_path / "runs" / "eval").iterdir() if d.is_dir()]
