@@ -13,4 +13,4 @@ hydra:
   job:
     config:
       override_dirname:
-        exclude_keys: [hydra/launcher, threads, paths.root]
+        exclude_keys: [hydra/launcher, threads, paths.root, trainer.enable_progress_bar]

@@ -13,27 +13,27 @@ from ..data.collect import collect
 from . import specs
 
 
-def dataset_dir(cfg: DictConfig) -> Path:
+def dataset_dir(cfg: DictConfig, spec=None) -> Path:
     """Where the demos of this config live: `data_dir/<task>-<situation>-s<seed>-<hash>`."""
     if cfg.get("dataset_dir"):
         return Path(cfg.dataset_dir)
-    spec = specs.collect_spec(cfg)
+    spec = spec or specs.collect_spec(cfg)
     name = f"{spec.task.name}-{spec.situation.name}-s{spec.seed}-{io.config_hash(spec.key())}"
     return Path(cfg.paths.data_dir) / name
 
 
-def collect_command(cfg: DictConfig) -> str:
+def collect_command(cfg: DictConfig, root: Path) -> str:
     sit = cfg[specs.demo_situation_key(cfg)].name
-    return f"spanexp-collect task={cfg.task.name} situation={sit} seed={cfg.seed} dataset_dir={dataset_dir(cfg)}"
+    return f"spanexp-collect task={cfg.task.name} situation={sit} seed={cfg.seed} dataset_dir={root}"
 
 
 def collect_stage(cfg: DictConfig, progress: bool = True) -> ds.Dataset:
     """Collect the demos (or find them cached) and write the preview next to them."""
     spec = specs.collect_spec(cfg)
-    root = dataset_dir(cfg)
+    root = dataset_dir(cfg, spec)
     if root.exists() and not ds.is_complete(root):
         print(f"[spanexp] resuming unfinished collection in {root}", file=sys.stderr)
-    dataset = collect(spec, root, n_workers=int(cfg.get("n_workers", 1)), command=collect_command(cfg),
+    dataset = collect(spec, root, n_workers=int(cfg.get("n_workers", 1)), command=collect_command(cfg, root),
                       progress=progress)
     if cfg.get("preview", True) and not (root / "preview.mp4").is_file():
         preview.write_preview(dataset)
