@@ -101,10 +101,31 @@ def test_batched_equals_stepwise(compose_cfg, name):
     torch.testing.assert_close(g[0], g[1], atol=1e-5, rtol=1e-3)
 
 
+@pytest.mark.parametrize("name", ["span", "mrae"])
+def test_joint_feedback_matches_a_closed_loop_of_steps(compose_cfg, name):
+    """Training with joint_feedback=f feeds (1-f)*recorded + f*predicted joints, exactly what
+    a closed loop with eval.input_mix = 1-f does step by step."""
+    torch.manual_seed(2)
+    net = build_module(model_cfg(compose_cfg, name)).net.eval()
+    images, joints = torch.rand(2, 6, 64, 64, 3).movedim(-1, -3), torch.rand(2, 6, 8)
+    f = 0.7
+    batched = net(images, joints, chunk=4, feedback=f)
+    state, pred, outs = None, None, []
+    for t in range(5):
+        j = joints[:, t] if pred is None else (1 - f) * joints[:, t] + f * pred
+        out, state = net.step(images[:, t], j, state)
+        pred = out["joints"]
+        outs.append(pred)
+    torch.testing.assert_close(torch.stack(outs, 1), batched["joints"], atol=1e-5, rtol=1e-4)
+    teacher = net(images, joints, chunk=4)
+    assert not torch.allclose(teacher["joints"][:, 1:], batched["joints"][:, 1:], atol=1e-4)
+
+
 @pytest.mark.parametrize("override,needle", [
     (["model.net.k=0"], "k=0"),
     (["model.alpha=-1"], "alpha=-1"),
     (["task.image_size=8"], "image_size=8"),
+    (["+model.joint_feedback=1.5"], "joint_feedback=1.5"),
 ])
 def test_bad_model_values_fail_clearly(compose_cfg, override, needle):
     with pytest.raises(ValueError, match=needle):

@@ -69,6 +69,29 @@ def test_tiny_multirun_end_to_end_and_aggregate(tmp_path, launcher):
     assert [p for p, _ in summary["skipped"]] == [str(sweep_dir / "broken" / "result.json")]
     table = (tmp_path / "results" / "tables" / "table1.csv").read_text()
     assert "span" in table and "softmax_lstm" in table and "paper_taught_%" in table
+    if launcher == "local":
+        _archive_and_reevaluate(tmp_path, sweep_dir)
+
+
+def _archive_and_reevaluate(tmp_path: Path, sweep_dir: Path) -> None:
+    """The committed form of a sweep: archived results + checkpoints, and `spanexp-eval` on an
+    archived checkpoint (in a fresh root, so nothing is cached) gives the same trials."""
+    from spanexp.analysis.archive import archive
+
+    out = tmp_path / "archived"
+    jobs = archive(tmp_path / "multirun", out)
+    assert len(jobs) == 2, jobs  # the malformed file is skipped
+    results = [json.loads((j / "result.json").read_text()) for j in jobs]
+    job, result = next((j, r) for j, r in zip(jobs, results) if r["model"] == "span")
+    ckpt = (job / result["archived"]["checkpoint"]).resolve()
+    assert ckpt.is_file() and ckpt.read_bytes() == Path(result["checkpoint"]).read_bytes()
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    fresh = tmp_path / "fresh"
+    cmd = [sys.executable, "-m", "spanexp.eval", "model=span", f"ckpt_path={ckpt}", f"paths.root={fresh}", *TINY]
+    run = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stderr[-3000:]
+    again = json.loads(next((fresh / "runs" / "eval").rglob("result.json")).read_text())
+    assert [t["success"] for t in again["trials"]] == [t["success"] for t in result["trials"]]
 
 
 def test_notebooks_execute(tmp_path):

@@ -3,3 +3,4 @@ image_noise: 0.02
 brightness: 0.05
 contrast: 0.1
 joint_noise: 0.01
+point_noise: 0.0

@@ -12,3 +12,4 @@ demos:
   positions: ${task.taught}
   places: ${task.taught}
   per_position: 3
+  placement_noise: null    # block (and sheet) scatter of the demos in m; null = placement_noise

@@ -12,3 +12,4 @@ demos:
   positions: ${task.taught}
   places: []
   per_position: 4
+  placement_noise: null    # block (and sheet) scatter of the demos in m; null = placement_noise

@@ -24,6 +24,12 @@ class Augmentation:
     brightness: float = 0.0       # per-sequence brightness shift, U(-b, b)
     contrast: float = 0.0         # per-sequence contrast scale, U(1 - c, 1 + c)
     joint_noise: float = 0.0      # std of Gaussian noise on normalised joints
+    point_noise: float = 0.0      # std of Gaussian noise on the attention points the LSTM reads ([0, 1] units)
+
+    def __post_init__(self):
+        for name in ("image_noise", "brightness", "contrast", "joint_noise", "point_noise"):
+            if not 0.0 <= getattr(self, name) <= 1.0:
+                raise ValueError(f"augmentation.{name}={getattr(self, name)} must lie in [0, 1]")
 
     def active(self) -> bool:
         return any((self.image_noise, self.brightness, self.contrast, self.joint_noise))

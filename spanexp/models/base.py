@@ -26,11 +26,22 @@ class Recurrent(nn.Module):
         h, c = self.cell(x, state)
         return h, (h, c)
 
-    def sequence(self, x: torch.Tensor, state: State = None) -> tuple[torch.Tensor, State]:
-        """x [B, T, I] -> hidden states [B, T, H]. The only per-step loop in training."""
-        hs = []
+    def sequence(self, x: torch.Tensor, state: State = None, feedback: float = 0.0) -> tuple[torch.Tensor, State]:
+        """x [B, T, I] (joints last) -> hidden states [B, T, H]. The only per-step loop in training.
+
+        `feedback` > 0 feeds the net's own joint prediction back, mixed into the recorded
+        joints as in closed loop: (1 - feedback) * recorded + feedback * predicted. Teacher
+        forcing alone never shows the net its own errors, so in closed loop a small drift can
+        carry it into a neighbouring demo's motion."""
+        hs, pred = [], None
+        d = self.joints.out_features
         for t in range(x.shape[1]):
-            h, state = self.step(x[:, t], state)
+            xt = x[:, t]
+            if feedback > 0 and pred is not None:
+                xt = torch.cat([xt[:, :-d], (1 - feedback) * xt[:, -d:] + feedback * pred.to(xt.dtype)], dim=-1)
+            h, state = self.step(xt, state)
+            if feedback > 0:
+                pred = self.joints(h)
             hs.append(h)
         return torch.stack(hs, dim=1), state
 
@@ -81,13 +92,21 @@ class SequenceNet(nn.Module):
                  for i in range(0, n, chunk)]
         return {k: torch.cat([p[k] for p in parts]) for k in parts[0]}
 
-    def forward(self, images: torch.Tensor, joints: torch.Tensor, chunk: int = 0) -> dict[str, torch.Tensor]:
-        """Teacher forcing: encoders and decoders over all B*T frames (in chunks), the LSTM in time."""
+    def forward(self, images: torch.Tensor, joints: torch.Tensor, chunk: int = 0,
+                feedback: float = 0.0, feature_noise: float = 0.0) -> dict[str, torch.Tensor]:
+        """Teacher forcing: encoders and decoders over all B*T frames (in chunks), the LSTM in
+        time (optionally fed its own joint predictions, see `Recurrent.sequence`).
+
+        `feature_noise` jitters what the LSTM reads of the image (the attention points) and
+        nothing else: the losses still compare with the clean points."""
         b, t = images.shape[:2]
         enc = self.encode_frames(images.flatten(0, 1), chunk)
         enc = {k: v.unflatten(0, (b, t)) for k, v in enc.items()}
-        x = torch.cat([enc["rnn_in"][:, :-1], joints[:, :-1]], dim=-1)
-        hidden, _ = self.recurrent.sequence(x)
+        feats = enc["rnn_in"][:, :-1]
+        if feature_noise > 0:
+            feats = feats + torch.randn_like(feats) * feature_noise
+        x = torch.cat([feats, joints[:, :-1]], dim=-1)
+        hidden, _ = self.recurrent.sequence(x, feedback=feedback)
         now = {k: v[:, :-1].flatten(0, 1) for k, v in enc.items()}
         out = self.heads_frames(hidden.flatten(0, 1), now, chunk)
         out = {k: v.unflatten(0, (b, t - 1)) for k, v in out.items()}

@@ -18,12 +18,16 @@ class SequenceModule(L.LightningModule):
     def __init__(self, net: SequenceNet, name: str = "span", alpha: float = 1.0, image_weight: float = 1.0,
                  joint_weight: float = 1.0, lr: float = 1e-3, alpha_warmup_epochs: int = 0,
                  stage1_fraction: float = 0.5, chunk: int = 0, net_config: Optional[dict] = None,
-                 image_size: int = 64, channels_last: bool = True):
+                 image_size: int = 64, channels_last: bool = True, joint_feedback: float = 0.0):
         super().__init__()
         if alpha < 0:
             raise ValueError(f"model.alpha={alpha}: the point-loss weight must be >= 0")
         if lr <= 0:
             raise ValueError(f"model.lr={lr} must be > 0")
+        if not 0.0 <= joint_feedback <= 1.0:
+            raise ValueError(f"model.joint_feedback={joint_feedback} must lie in [0, 1] "
+                             "(0 = teacher forcing, 1 = the net's own joint predictions fed back)")
+        self.joint_feedback = joint_feedback
         self.net = net
         self.name = name
         # NHWC convolutions are faster on this CPU; uint8 NHWC frames become NHWC floats for free.
@@ -36,7 +40,7 @@ class SequenceModule(L.LightningModule):
         # Plain containers only: checkpoints load with torch.load(weights_only=True).
         self.save_hyperparameters({"name": name, "alpha": alpha, "image_weight": image_weight,
                                    "joint_weight": joint_weight, "lr": lr, "alpha_warmup_epochs": alpha_warmup_epochs,
-                                   "stage1_fraction": stage1_fraction, "chunk": chunk,
+                                   "stage1_fraction": stage1_fraction, "chunk": chunk, "joint_feedback": joint_feedback,
                                    "net_config": net_config or {}, "image_size": image_size})
         self.register_buffer("joint_bounds", torch.zeros(2, net.joint_dim))
         self.register_buffer("bounds_set", torch.tensor(False))
@@ -68,7 +72,9 @@ class SequenceModule(L.LightningModule):
 
     def compute_loss(self, images: torch.Tensor, joints: torch.Tensor, noisy: Optional[tuple] = None):
         inputs = noisy if noisy is not None else (images, joints)
-        out = self.net(*inputs, chunk=self.chunk)
+        feedback = self.joint_feedback if self.training else 0.0
+        noise = self.augmentation.point_noise if self.training and self.augmentation is not None else 0.0
+        out = self.net(*inputs, chunk=self.chunk, feedback=feedback, feature_noise=noise)
         terms = self.net.loss_terms(out, images, joints)
         weights = dict(self.weights, points=self.alpha_now())
         total = sum(weights[k] * v for k, v in terms.items())

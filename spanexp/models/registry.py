@@ -9,7 +9,8 @@ import torch
 from .base import SequenceNet
 from .module import SequenceModule
 
-MODULE_KEYS = ("alpha", "image_weight", "joint_weight", "lr", "alpha_warmup_epochs", "stage1_fraction", "chunk")
+MODULE_KEYS = ("alpha", "image_weight", "joint_weight", "lr", "alpha_warmup_epochs", "stage1_fraction", "chunk",
+               "joint_feedback")
 
 
 def build_net(net_cfg: Mapping[str, Any]) -> SequenceNet:

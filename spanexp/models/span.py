@@ -71,8 +71,8 @@ class SPAN(SequenceNet):
             "points": mse(out["points"], out["enc_points"][:, 1:]),
         }
 
-    def forward(self, images, joints, chunk: int = 0):
-        out = super().forward(images, joints, chunk)
+    def forward(self, images, joints, chunk: int = 0, feedback: float = 0.0, feature_noise: float = 0.0):
+        out = super().forward(images, joints, chunk, feedback, feature_noise)
         out.pop("enc_feat")  # large and only needed inside
         return out
 

@@ -82,6 +82,12 @@ def collect_spec(cfg: DictConfig) -> CollectSpec:
     """The demos of `cfg.task` in the demo situation with `cfg.seed`."""
     spec = task_spec(cfg.task)
     demos = cfg.task.demos
+    noise = demos.get("placement_noise")
+    if noise is not None:  # the demos may scatter the block more than the evaluation does
+        try:
+            spec = task_spec({**plain(cfg.task), "placement_noise": noise})
+        except ConfigError as err:
+            raise ConfigError(str(err).replace("task.placement_noise", "task.demos.placement_noise")) from None
     blocks = [s.label for s in positions(demos.positions, "task.demos.positions")]
     places = [s.label for s in positions(demos.places, "task.demos.places")] if spec.with_sheet else []
     per = int(demos.per_position)
@@ -98,8 +104,12 @@ def validate_model(cfg: DictConfig) -> None:
     """Build the net once (cheap) so a bad model value fails before demos are collected."""
     from ..models.registry import build_module
 
+    from ..data.datamodule import Augmentation
+
     try:
         build_module(plain(cfg.model))
+        if cfg.get("augmentation") is not None:
+            Augmentation(**plain(cfg.augmentation))
     except (ValueError, TypeError) as err:
         raise ConfigError(str(err)) from None
 

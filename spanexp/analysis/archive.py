@@ -1,0 +1,84 @@
+"""Copy a sweep's outputs into `results/` so they can be committed and re-evaluated.
+
+Sweep jobs keep their result.json under `multirun/<sweep>/<job>/`, their figures in the
+evaluation cache and their checkpoint in the training cache; none of those belong in git.
+This copies, per job: result.json (with an `archived` field naming the copies), the PNG
+figures (videos with `--videos`), and each training's `model.ckpt` + `train.json` once.
+
+    python -m spanexp.analysis.archive multirun results [--videos]
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import sys
+from pathlib import Path
+
+from .. import io
+
+
+def _copy(src: Path, dst: Path) -> None:
+    dst.parent.mkdir(parents=True, exist_ok=True)
+    tmp = dst.with_name(dst.name + ".tmp")
+    shutil.copyfile(src, tmp)
+    tmp.replace(dst)
+
+
+def archive_job(path: Path, result: dict, inputs: Path, out: Path, videos: bool = False) -> Path:
+    """One job's files -> out/<sweep>/jobs/<job>/ (+ out/checkpoints/<training>/)."""
+    job = path.parent.resolve().relative_to(inputs.resolve())
+    sweep = result.get("sweep") or job.parts[0]
+    if job.parts and job.parts[0] == sweep:
+        job = Path(*job.parts[1:]) if len(job.parts) > 1 else Path("job")
+    dest = out / sweep / "jobs" / job
+    archived: dict = {"figures": {}}
+    eval_dir = Path(result.get("cached_result", path)).parent
+    for name, rel in (result.get("figures") or {}).items():
+        src = eval_dir / rel
+        if src.is_file() and (videos or src.suffix == ".png"):
+            _copy(src, dest / src.name)
+            archived["figures"][name] = src.name
+    ckpt = Path(result["checkpoint"]) if result.get("checkpoint") else None
+    if ckpt is not None and ckpt.is_file():
+        train_dir = out / "checkpoints" / ckpt.parent.name
+        if not (train_dir / "model.ckpt").is_file() or io.sha256_file(train_dir / "model.ckpt") != io.sha256_file(ckpt):
+            _copy(ckpt, train_dir / "model.ckpt")
+            if (ckpt.parent / "train.json").is_file():
+                _copy(ckpt.parent / "train.json", train_dir / "train.json")
+        archived["checkpoint"] = os.path.relpath(train_dir / "model.ckpt", dest)
+    io.write_json(dest / "result.json", dict(result, archived=archived))
+    return dest
+
+
+def archive(inputs: Path, out: Path, videos: bool = False) -> list[Path]:
+    """Every job under `inputs` (a job shared by two sweeps is archived under both)."""
+    done = []
+    for path in sorted(inputs.rglob("result.json")):
+        try:
+            result = io.read_json(path)
+            if "sweep" not in result or "trials" not in result:
+                raise ValueError("not a spanexp result (no sweep/trials)")
+        except (ValueError, OSError) as err:
+            print(f"[spanexp] skipped {path}: {err}", file=sys.stderr)
+            continue
+        done.append(archive_job(path, result, inputs, out, videos))
+    return done
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("inputs", type=Path, help="a multirun directory (e.g. multirun)")
+    parser.add_argument("out", type=Path, help="where to copy them (e.g. results)")
+    parser.add_argument("--videos", action="store_true", help="also copy the rollout MP4s")
+    args = parser.parse_args(argv)
+    if not args.inputs.is_dir():
+        print(f"error: {args.inputs} is not a directory; pass the multirun directory of a sweep", file=sys.stderr)
+        return 2
+    done = archive(args.inputs, args.out, args.videos)
+    print(f"archived {len(done)} jobs into {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
