@@ -7,7 +7,7 @@ defaults:
   - trainer: default
   - logger: csv
   - data: default
-  - augmentation: none
+  - augmentation: default   # none | light | default (the recipe: see the file)
   - selection: default
   - threads: null        # threads=one for two jobs at once on 2 cores
   - _self_

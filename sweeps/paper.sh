@@ -7,7 +7,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 RUN=${SPANEXP_RUN:-spanexp-run}
 AGG=${SPANEXP_AGGREGATE:-spanexp-aggregate}
-for sweep in table1 table2 table3 alpha genmap; do
+for sweep in table1 table2 genmap table3 alpha; do
   echo "== sweep $sweep"
   $RUN -cd sweeps -cn "$sweep" "$@"
 done

@@ -12,4 +12,4 @@ demos:
   positions: ${task.taught}
   places: ${task.taught}
   per_position: 3
-  placement_noise: null    # block (and sheet) scatter of the demos in m; null = placement_noise
+  placement_noise: 0.02     # block (and sheet) scatter of the demos, m (our choice: a hand-placed block varies; null = placement_noise)

@@ -1,4 +1,4 @@
-# The README's quick default: a short training that fits the 15-minute main job.
+# The README's quick default: the same training as the sweeps (150 epochs), 3 trials per position.
 defaults:
   - default
 max_epochs: 150

@@ -1,0 +1,10 @@
+# The training recipe of every model (our choice; the paper names no augmentation). Input
+# noise only, targets stay clean. The strong joint noise is what makes the nets read the
+# attention points throughout a motion: with clean joints, a rollout's own joint trajectory
+# tells a taught motion apart, and at an untaught position the arm falls into the nearest
+# taught motion (results/README.md, "why SPAN missed the untaught positions").
+image_noise: 0.02
+brightness: 0.05
+contrast: 0.1
+joint_noise: 0.2      # std on min-max-normalised joints (~0.16 rad on the base joint)
+point_noise: 0.0
