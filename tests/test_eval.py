@@ -5,7 +5,9 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+from pathlib import Path
 
+import numpy as np
 import pytest
 
 from spanexp.eval.metrics import normal_halfwidth, wilson
@@ -60,6 +62,13 @@ def test_model_job_is_cached_and_trains_once_over_situations(compose_cfg, tmp_pa
         assert {"block_position", "taught", "success", "seed"} <= set(t)
     assert {"taught", "untaught", "all"} <= set(r1["success_rate"]) and "interval_99" in r1
     assert r1["provenance"]["versions"]["torch"] and "commit" in r1["provenance"]["git"]
+    # the interpolation probe on the same checkpoint: the expert's base joint is monotonic in the offset
+    from spanexp.eval.probe import base_joint_table
+
+    rows = base_joint_table(Path(r1["checkpoint"]), offsets=(-0.09, 0.0, 0.09), steps=(40,))
+    assert [r["offset"] for r in rows] == [-0.09, 0.0, 0.09]
+    assert rows[0]["expert@40"] < rows[1]["expert@40"] < rows[2]["expert@40"]
+    assert all(np.isfinite(r["model@40"]) for r in rows)
 
 
 def _run_cli(module, args, **kw):

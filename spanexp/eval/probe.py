@@ -1,0 +1,81 @@
+"""Does a picking model interpolate? Roll it out at a dense line of block offsets and print
+the base joint's angle at a few steps beside the expert's, one trial per offset.
+
+The base joint (joint 0) turns the arm towards the block, and the expert's angle is linear
+in the block's lateral offset. A model that interpolates follows that line; one that has
+learnt three motions shows plateaus at the taught positions' angles. This is the quick form
+of the `genmap` sweep, for development (it uses its own seed, never the evaluation seeds).
+
+    python -m spanexp.eval.probe runs/train/<run>/model.ckpt [--step 10 30 60] [--seed 1]
+"""
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+OFFSETS = tuple(np.round(np.arange(-0.18, 0.1801, 0.03), 3))
+
+
+def base_joint_table(ckpt: Path, offsets=OFFSETS, steps=(10, 30, 60), seed: int = 1) -> list[dict]:
+    """One closed-loop trial of the checkpoint and one expert demo per offset (no placement
+    noise, no expert jitter): success and joint 0 at `steps`."""
+    import torch
+
+    from ..data.collect import CollectSpec, record_episode
+    from ..models.registry import load_checkpoint
+    from ..policy.model_policy import ModelPolicy
+    from ..sim import layout
+    from ..sim.env import make_env
+    from ..sim.expert import ExpertConfig
+    from ..sim.situation import Situation
+    from ..sim.tasks import TaskSpec, Trial
+    from .rollout import run_trial
+
+    torch.set_num_threads(1)
+    module, meta = load_checkpoint(str(ckpt))
+    if meta.get("task", {}).get("name", "picking") != "picking":
+        raise ValueError(f"{ckpt} was trained for {meta['task']['name']}; the probe is for picking models")
+    task = TaskSpec("picking", 100, 0.0, int(meta["model"]["net"].get("image_size", 64)))
+    env = make_env(task, Situation())
+    policy = ModelPolicy(module, input_mix=1.0, precision="fp32")
+    still = ExpertConfig(timing_jitter=0.0, offset_jitter=0.0, height_jitter=0.0)
+    demo_spec = CollectSpec(task, Situation(), expert=still)
+    rows = []
+    for off in offsets:
+        trial = Trial(layout.resolve(float(off)))
+        r = run_trial(env, policy, trial, seed=seed)
+        demo = record_episode(demo_spec, 0, trial)
+        rows.append({"offset": float(off), "success": bool(r.success),
+                     **{f"model@{s}": float(r.joints[s, 0]) for s in steps},
+                     **{f"expert@{s}": float(demo.joints[s, 0]) for s in steps}})
+    env.close()
+    return rows
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("ckpt", type=Path)
+    parser.add_argument("--step", type=int, nargs="+", default=[10, 30, 60])
+    parser.add_argument("--seed", type=int, default=1)
+    args = parser.parse_args(argv)
+    if not args.ckpt.is_file():
+        print(f"error: {args.ckpt} is not a file; pass a model.ckpt written by spanexp-train")
+        return 2
+    if not all(0 <= s < 100 for s in args.step):
+        print(f"error: --step {args.step}: steps must lie in [0, 99]")
+        return 2
+    rows = base_joint_table(args.ckpt, steps=tuple(args.step), seed=args.seed)
+    head = ["offset_m", "success"] + [f"model@{s}" for s in args.step] + [f"expert@{s}" for s in args.step]
+    print("  ".join(f"{h:>10}" for h in head))
+    for r in rows:
+        vals = [f"{r['offset']:+.3f}", str(int(r["success"]))] + [f"{r[f'model@{s}']:+.3f}" for s in args.step] \
+            + [f"{r[f'expert@{s}']:+.3f}" for s in args.step]
+        print("  ".join(f"{v:>10}" for v in vals))
+    print(f"success: {sum(r['success'] for r in rows)}/{len(rows)}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
