@@ -71,6 +71,17 @@ def test_model_job_is_cached_and_trains_once_over_situations(compose_cfg, tmp_pa
     assert all(np.isfinite(r["model@40"]) for r in rows)
 
 
+def test_parallel_rollouts_give_the_same_trials(compose_cfg, tmp_path):
+    base = [*QUICK, "eval.positions=[A,B]", "eval.videos=true", "logger=none"]
+    one, _ = stages.eval_stage(compose_cfg("run", [*base, "eval.n_workers=1", f"eval_dir={tmp_path / 'one'}"]),
+                               progress=False)
+    two, _ = stages.eval_stage(compose_cfg("run", [*base, "eval.n_workers=2", f"eval_dir={tmp_path / 'two'}"]),
+                               progress=False)
+    assert one["trials"] == two["trials"] and len(two["trials"]) == 4
+    assert set(two["figures"]) == set(one["figures"]) >= {"strip", "video_A", "video_B"}
+    assert (tmp_path / "two" / "attention_strip.png").is_file()
+
+
 def _run_cli(module, args, **kw):
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     return subprocess.run([sys.executable, "-m", module, *args], cwd=ROOT, env=env, capture_output=True,

@@ -6,5 +6,6 @@ places: ${task.places}          # pick_place only
 seed: 100000                    # evaluation seeds; selection and demos use others
 input_mix: 1.0                  # p in p*measured + (1-p)*predicted joints fed back (1 = measured)
 precision: bf16                 # policy inference: bf16 autocast (1.7 ms/step) or fp32
-threads: 1
+threads: 1                      # torch threads per rollout process
+n_workers: 2                    # rollout processes (2 = both cores here; threads=one sets 1)
 videos: true                    # one MP4 per block position with attention points, a Fig. 5 strip, LSTM PCA

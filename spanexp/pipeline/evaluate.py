@@ -71,8 +71,9 @@ def check_checkpoint(cfg: DictConfig, meta: dict, ckpt: Path) -> None:
 
 
 def eval_key(cfg: DictConfig, ckpt: Optional[Path]) -> dict:
+    ev = {k: v for k, v in specs.plain(cfg.eval).items() if k != "n_workers"}  # same trials, any worker count
     return {"format": RESULT_FORMAT, "policy": str(cfg.policy), "ckpt": io.sha256_file(ckpt) if ckpt else None,
-            "task": specs.plain(cfg.task), "situation": specs.plain(cfg.situation), "eval": specs.plain(cfg.eval)}
+            "task": specs.plain(cfg.task), "situation": specs.plain(cfg.situation), "eval": ev}
 
 
 def evaluate(cfg: DictConfig, ckpt: Optional[Path], out_dir: Path, extra: Optional[dict] = None,
@@ -92,22 +93,32 @@ def evaluate(cfg: DictConfig, ckpt: Optional[Path], out_dir: Path, extra: Option
 def _evaluate(cfg: DictConfig, ckpt: Optional[Path], out_dir: Path, extra: dict, progress: bool) -> dict:
     protocol = eval_protocol(cfg)
     task = specs.task_spec(cfg.task)
-    env = make_env(task, specs.situation(cfg.situation))
-    policy = make_policy(cfg, env, ckpt)
-    to_px = getattr(getattr(policy, "net", None), "points_to_pixels", None)
-    records: list[dict] = []
-    videos: dict[str, Any] = {}  # first trial of each block position, with frames
-    states: list[tuple[str, np.ndarray]] = []  # LSTM states of every trial, for the PCA
-    start = time.perf_counter()
     trials = protocol.trials()
+    first = {}  # the first trial of each block position is recorded for the videos
+    for i, (trial, _) in enumerate(trials):
+        first.setdefault(trial.block.label, i)
+    todo = [(i, trial, seed, bool(cfg.eval.videos) and first[trial.block.label] == i)
+            for i, (trial, seed) in enumerate(trials)]
+    n_workers = max(1, min(int(cfg.eval.get("n_workers", 1)), len(todo)))
     name = cfg.model.name if cfg.policy == "model" else cfg.policy
-    bar = tqdm(trials, desc=f"eval {name} {task.name}/{cfg.situation.name}", unit="trial", disable=not progress)
+    bar = tqdm(total=len(todo), desc=f"eval {name} {task.name}/{cfg.situation.name}", unit="trial",
+               disable=not progress)
+    to_px = _points_to_px(cfg, ckpt)  # loads and checks the checkpoint here, before any worker starts
+    start = time.perf_counter()
+    outcomes: dict[int, Any] = {}
     ok = 0
-    for i, (trial, seed) in enumerate(bar):
-        record = bool(cfg.eval.videos) and trial.block.label not in videos
-        res = run_trial(env, policy, trial, seed, record=record, points_to_px=to_px)
+    for i, res in _rollouts(specs.plain(cfg), ckpt, todo, n_workers):
+        outcomes[i] = res
         ok += res.success
-        bar.set_postfix(success=f"{ok}/{i + 1}")
+        bar.update(1)
+        bar.set_postfix(success=f"{ok}/{len(outcomes)}")
+    bar.close()
+    seconds = time.perf_counter() - start
+    records: list[dict] = []
+    videos: dict[str, Any] = {}
+    states: list[tuple[str, np.ndarray]] = []  # LSTM states of every trial, for the PCA
+    for i, trial, seed, record in todo:
+        res = outcomes[i]
         rec = {"index": i, "seed": seed, "block_position": trial.block.label, "block_offset": trial.block.offset,
                "taught": protocol.is_taught(trial.block), "success": bool(res.success)}
         if trial.place is not None:
@@ -119,13 +130,65 @@ def _evaluate(cfg: DictConfig, ckpt: Optional[Path], out_dir: Path, extra: dict,
             videos[trial.block.label] = res
         if "hidden" in res.info:
             states.append((trial.block.label, res.info["hidden"]))
-    env.close()
-    seconds = time.perf_counter() - start
     rates, intervals = proto.summarize(records, task.with_sheet)
     figures = _figures(cfg, out_dir, videos, states, to_px) if cfg.eval.videos else {}
     result = _result(cfg, ckpt, records, rates, intervals, seconds, figures, extra)
     io.write_json(out_dir / RESULT, result)
     return result
+
+
+# --- the rollouts, in this process or in spawned workers --------------------------------------
+_WORKER: dict[str, Any] = {}
+
+
+def _worker_setup(cfg_plain: dict, ckpt: Optional[str]) -> None:
+    from omegaconf import OmegaConf
+
+    cfg = OmegaConf.create(cfg_plain)
+    env = make_env(specs.task_spec(cfg.task), specs.situation(cfg.situation))
+    policy = make_policy(cfg, env, Path(ckpt) if ckpt else None)
+    to_px = getattr(getattr(policy, "net", None), "points_to_pixels", None)
+    _WORKER.update(env=env, policy=policy, to_px=to_px)
+
+
+def _worker_run(item: tuple) -> tuple[int, Any]:
+    i, trial, seed, record = item
+    res = run_trial(_WORKER["env"], _WORKER["policy"], trial, seed, record=record, points_to_px=_WORKER["to_px"])
+    res.joints = None  # not needed here; keeps what crosses the process boundary small
+    return i, res
+
+
+def _rollouts(cfg_plain: dict, ckpt: Optional[Path], todo: list, n_workers: int):
+    """Yield (index, TrialResult) for every trial. Every trial is reset from its own seed, so
+    the outcome does not depend on which worker runs it or in which order."""
+    ckpt_s = str(ckpt) if ckpt else None
+    if n_workers <= 1:
+        _worker_setup(cfg_plain, ckpt_s)
+        try:
+            yield from map(_worker_run, todo)
+        finally:
+            _WORKER.pop("env").close()
+        return
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    # spawn: fresh processes, no inherited GL contexts or torch threads; a worker that dies
+    # raises BrokenProcessPool here instead of hanging the job.
+    with ProcessPoolExecutor(n_workers, mp_context=mp.get_context("spawn"), initializer=_worker_setup,
+                             initargs=(cfg_plain, ckpt_s)) as pool:
+        for future in as_completed([pool.submit(_worker_run, item) for item in todo]):
+            yield future.result()
+
+
+def _points_to_px(cfg: DictConfig, ckpt: Optional[Path]):
+    """The net's point -> pixel map, for drawing (rebuilt here: the nets may live in workers)."""
+    if str(cfg.policy) != "model" or ckpt is None:
+        return None
+    from ..models.registry import load_checkpoint
+
+    module, meta = load_checkpoint(str(ckpt))
+    check_checkpoint(cfg, meta, ckpt)
+    return module.net.points_to_pixels
 
 
 def _result(cfg, ckpt, records, rates, intervals, seconds, figures, extra) -> dict:
