@@ -7,5 +7,5 @@ seed: 100000                    # evaluation seeds; selection and demos use othe
 input_mix: 1.0                  # p in p*measured + (1-p)*predicted joints fed back (1 = measured)
 precision: bf16                 # policy inference: bf16 autocast (1.7 ms/step) or fp32
 threads: 1                      # torch threads per rollout process
-n_workers: 2                    # rollout processes (2 = both cores here; threads=one sets 1)
+n_workers: auto                 # rollout processes; auto = cores / threads (here 2), 1 under threads=one or joblib
 videos: true                    # one MP4 per block position with attention points, a Fig. 5 strip, LSTM PCA

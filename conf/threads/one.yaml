@@ -4,4 +4,3 @@ trainer:
   threads: 1
 eval:
   threads: 1
-  n_workers: 1

@@ -28,11 +28,17 @@ def _copy(src: Path, dst: Path) -> None:
 def archive_job(path: Path, result: dict, inputs: Path, out: Path, videos: bool = False) -> Path:
     """One job's files -> out/<sweep>/jobs/<job>/ (+ out/checkpoints/<training>/)."""
     job = path.parent.resolve().relative_to(inputs.resolve())
-    sweep = result.get("sweep") or job.parts[0]
-    if job.parts and job.parts[0] == sweep:
-        job = Path(*job.parts[1:]) if len(job.parts) > 1 else Path("job")
+    # multirun/<sweep>/<job>/: the directory says which sweep the job belongs to (a cached
+    # result may have been evaluated first for another sweep)
+    if len(job.parts) > 1:
+        sweep, job = job.parts[0], Path(*job.parts[1:])
+    else:
+        sweep = result.get("sweep") or "sweep"
     dest = out / sweep / "jobs" / job
     archived: dict = {"figures": {}}
+    if result.get("sweep") != sweep:
+        archived["first_evaluated_for"] = result.get("sweep")
+        result = dict(result, sweep=sweep)
     eval_dir = Path(result.get("cached_result", path)).parent
     for name, rel in (result.get("figures") or {}).items():
         src = eval_dir / rel

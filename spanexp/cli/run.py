@@ -25,7 +25,8 @@ def run(cfg: DictConfig) -> str:
     except ValueError:
         job_dir = None
     if job_dir is not None:
-        io.write_json(job_dir / "result.json", dict(result, cached_result=str(path)))
+        # a cached result may come from another sweep's job; this copy belongs to this sweep
+        io.write_json(job_dir / "result.json", dict(result, cached_result=str(path), sweep=cfg.get("sweep_name")))
     print(table_row(result))
     print(f"result: {job_dir / 'result.json' if job_dir else path}")
     return str(path)

@@ -99,7 +99,7 @@ def _evaluate(cfg: DictConfig, ckpt: Optional[Path], out_dir: Path, extra: dict,
         first.setdefault(trial.block.label, i)
     todo = [(i, trial, seed, bool(cfg.eval.videos) and first[trial.block.label] == i)
             for i, (trial, seed) in enumerate(trials)]
-    n_workers = max(1, min(int(cfg.eval.get("n_workers", 1)), len(todo)))
+    n_workers = max(1, min(rollout_workers(cfg), len(todo)))
     name = cfg.model.name if cfg.policy == "model" else cfg.policy
     bar = tqdm(total=len(todo), desc=f"eval {name} {task.name}/{cfg.situation.name}", unit="trial",
                disable=not progress)
@@ -139,6 +139,32 @@ def _evaluate(cfg: DictConfig, ckpt: Optional[Path], out_dir: Path, extra: dict,
 
 # --- the rollouts, in this process or in spawned workers --------------------------------------
 _WORKER: dict[str, Any] = {}
+
+
+def rollout_workers(cfg: DictConfig) -> int:
+    """eval.n_workers, where `auto` = the usable cores / eval.threads, or 1 when the job shares
+    the machine (trainer.threads == 1, as `threads=one` sets) or runs inside a launcher's pool
+    worker (joblib/loky workers cannot spawn processes of their own)."""
+    import multiprocessing as mp
+    import os
+
+    want = cfg.eval.get("n_workers", 1)
+    in_pool = mp.current_process().name != "MainProcess"
+    if str(want) == "auto":
+        if in_pool or int(cfg.get("trainer", {}).get("threads", 2) or 2) == 1:
+            return 1
+        return max(1, len(os.sched_getaffinity(0)) // max(1, int(cfg.eval.threads)))
+    try:
+        n = int(want)
+    except (TypeError, ValueError):
+        raise specs.ConfigError(f"eval.n_workers={want!r}: use a positive integer or auto") from None
+    if n < 1:
+        raise specs.ConfigError(f"eval.n_workers={n}: use at least 1 (or auto)")
+    if n > 1 and in_pool:
+        print(f"[spanexp] eval.n_workers={n} inside a launcher worker process: rolling out in this process",
+              file=sys.stderr)
+        return 1
+    return n
 
 
 def _worker_setup(cfg_plain: dict, ckpt: Optional[str]) -> None:

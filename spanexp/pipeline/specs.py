@@ -116,6 +116,9 @@ def validate_model(cfg: DictConfig) -> None:
 
 def validate_eval(cfg: DictConfig) -> None:
     ev = cfg.eval
+    workers = ev.get("n_workers", 1)
+    if str(workers) != "auto" and not (isinstance(workers, int) and not isinstance(workers, bool) and workers >= 1):
+        raise ConfigError(f"eval.n_workers={workers!r}: use a positive integer or auto")
     mix = float(ev.input_mix)
     if not 0.0 <= mix <= 1.0:
         raise ConfigError(f"eval.input_mix={mix} must lie in [0, 1] (1 = feed back the measured joints only)")

@@ -45,6 +45,7 @@ def test_altered_cached_checkpoint_is_caught(compose_cfg):
     ("situation.table_rgba=[2,0,0,1]", "table_rgba"),
     ("eval.input_mix=1.5", "input_mix=1.5"),
     ("augmentation.point_noise=-0.1", "point_noise=-0.1"),
+    ("eval.n_workers=0", "n_workers=0"),
     ("task.demos.placement_noise=0.5", "task.demos.placement_noise=0.5"),
 ])
 def test_bad_config_fails_before_work(tmp_path, override, needle):
