@@ -115,3 +115,20 @@ def test_bad_override_names_value_and_options(tmp_path, override, needle):
     if "positions" in override:
         assert "A, B, C, D, E" in out
     assert not (tmp_path / "data").exists() or not any((tmp_path / "data").iterdir())
+
+
+def test_augmentation_noises_inputs_only_and_offsets_are_per_sequence():
+    import torch
+
+    from spanexp.data.datamodule import Augmentation
+
+    torch.manual_seed(0)
+    images, joints = torch.rand(3, 5, 3, 8, 8), torch.rand(3, 5, 4)
+    _, offset = Augmentation(joint_offset=0.1).apply(images, joints)
+    shift = offset - joints
+    assert torch.allclose(shift, shift[:, :1].expand_as(shift))  # one offset per sequence and joint...
+    assert not torch.allclose(shift[0], shift[1])                 # ...drawn per sequence
+    _, noisy = Augmentation(joint_noise=0.1).apply(images, joints)
+    assert not torch.allclose((noisy - joints)[:, 0], (noisy - joints)[:, 1])
+    with pytest.raises(ValueError, match="joint_offset=-1"):
+        Augmentation(joint_offset=-1)

@@ -25,14 +25,15 @@ class Augmentation:
     contrast: float = 0.0         # per-sequence contrast scale, U(1 - c, 1 + c)
     joint_noise: float = 0.0      # std of Gaussian noise on normalised joints
     point_noise: float = 0.0      # std of Gaussian noise on the attention points the LSTM reads ([0, 1] units)
+    joint_offset: float = 0.0     # std of one Gaussian offset per sequence and joint, on normalised joints
 
     def __post_init__(self):
-        for name in ("image_noise", "brightness", "contrast", "joint_noise", "point_noise"):
+        for name in ("image_noise", "brightness", "contrast", "joint_noise", "point_noise", "joint_offset"):
             if not 0.0 <= getattr(self, name) <= 1.0:
                 raise ValueError(f"augmentation.{name}={getattr(self, name)} must lie in [0, 1]")
 
     def active(self) -> bool:
-        return any((self.image_noise, self.brightness, self.contrast, self.joint_noise))
+        return any((self.image_noise, self.brightness, self.contrast, self.joint_noise, self.joint_offset))
 
     def apply(self, images: torch.Tensor, joints: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """images [B, T, 3, H, W] float, joints [B, T, D]; returns noisy copies."""
@@ -50,6 +51,10 @@ class Augmentation:
             images = images + torch.randn_like(images) * self.image_noise
         if self.joint_noise:
             joints = joints + torch.randn_like(joints) * self.joint_noise
+        if self.joint_offset:
+            # i.i.d. noise averages out over the steps an LSTM integrates; an offset held for
+            # the whole sequence does not, so only the image can tell where the arm really is
+            joints = joints + torch.randn(b, 1, joints.shape[-1], device=joints.device) * self.joint_offset
         return images.clamp(0, 1), joints
 
 
