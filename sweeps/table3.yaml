@@ -2,7 +2,7 @@
 # trials each, reported in the four taught/untaught categories.
 #   spanexp-run -cd sweeps -cn table3
 # Jobs: 4 (1 training on 27 demos, 4 evaluations of 250 trials).
-# Time on 2 cores: ~45 min (the training: ~10-14 s per epoch on 27 demos, 150 epochs; 4 x 250 trials ~5 min).
+# Time on 2 cores: 39 min 38 s measured (the training 35 min; 4 x 250 trials ~4 min).
 defaults:
   - /run
   - /sweep_base
