@@ -142,9 +142,9 @@ _WORKER: dict[str, Any] = {}
 
 
 def rollout_workers(cfg: DictConfig) -> int:
-    """eval.n_workers, where `auto` = the usable cores / eval.threads, or 1 when the job shares
-    the machine (trainer.threads == 1, as `threads=one` sets) or runs inside a launcher's pool
-    worker (joblib/loky workers cannot spawn processes of their own)."""
+    """eval.n_workers (validated by specs.validate_eval), where `auto` = the usable cores /
+    eval.threads, or 1 when the job shares the machine (trainer.threads == 1, as `threads=one`
+    sets) or runs inside a launcher's pool worker (joblib/loky workers cannot spawn)."""
     import multiprocessing as mp
     import os
 
@@ -154,12 +154,7 @@ def rollout_workers(cfg: DictConfig) -> int:
         if in_pool or int(cfg.get("trainer", {}).get("threads", 2) or 2) == 1:
             return 1
         return max(1, len(os.sched_getaffinity(0)) // max(1, int(cfg.eval.threads)))
-    try:
-        n = int(want)
-    except (TypeError, ValueError):
-        raise specs.ConfigError(f"eval.n_workers={want!r}: use a positive integer or auto") from None
-    if n < 1:
-        raise specs.ConfigError(f"eval.n_workers={n}: use at least 1 (or auto)")
+    n = int(want)  # checked by specs.validate_eval
     if n > 1 and in_pool:
         print(f"[spanexp] eval.n_workers={n} inside a launcher worker process: rolling out in this process",
               file=sys.stderr)
