@@ -85,12 +85,15 @@ def test_batched_equals_stepwise(compose_cfg, name):
     stepwise = net.forward_stepwise(images, joints)
     for key in batched:
         torch.testing.assert_close(batched[key], stepwise[key], atol=1e-5, rtol=1e-4)
-    # and the closed-loop step (no grad, no decoder) gives the same joints
-    state, outs = None, []
+    # and the closed-loop step (no grad, no decoder, control_encode) gives the same joints and points
+    state, outs, points = None, [], []
     for t in range(6):
         out, state = net.step(images[:, t], joints[:, t], state)
         outs.append(out["joints"])
+        points.append(out.get("enc_points"))
     torch.testing.assert_close(torch.stack(outs, 1), batched["joints"], atol=1e-5, rtol=1e-4)
+    if "enc_points" in batched:
+        torch.testing.assert_close(torch.stack(points, 1), batched["enc_points"][:, :6], atol=1e-5, rtol=1e-4)
     # gradients agree too
     g = []
     for fn in (lambda: net(images, joints, chunk=5), lambda: net.forward_stepwise(images, joints)):

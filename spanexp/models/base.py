@@ -69,6 +69,11 @@ class SequenceNet(nn.Module):
         """frames [N, 3, H, W] -> per-frame features; must include 'rnn_in' [N, F]."""
         raise NotImplementedError
 
+    def control_encode(self, frames: torch.Tensor) -> dict[str, torch.Tensor]:
+        """What a controller needs of a frame: `encode` without what only an image loss uses.
+        Nets whose encoder feeds a decoder override it to skip that work in closed loop."""
+        return self.encode(frames)
+
     def heads(self, hidden: torch.Tensor, enc: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
         """hidden [N, H] (+ the same frames' encodings) -> predictions for the next step."""
         raise NotImplementedError
@@ -127,7 +132,7 @@ class SequenceNet(nn.Module):
         return result
 
     def _step(self, image: torch.Tensor, joints: torch.Tensor, state: State, predict_image: bool = True):
-        enc = self.encode(image)
+        enc = self.encode(image) if predict_image else self.control_encode(image)
         h, state = self.recurrent.step(torch.cat([enc["rnn_in"], joints], dim=-1), state)
         out = self.heads(h, enc) if predict_image else self.control_heads(h, enc)
         out["hidden"] = h
@@ -142,7 +147,8 @@ class SequenceNet(nn.Module):
     def step(self, image: torch.Tensor, joints: torch.Tensor, state: State = None,
              predict_image: bool = False) -> tuple[dict[str, torch.Tensor], State]:
         """One closed-loop step: image [B, 3, H, W], joints [B, D] -> next-step predictions.
-        The image decoder (half of SPAN's cost) runs only when `predict_image` is asked."""
+        The image decoder, and the encoder parts only it reads (together about two thirds of
+        SPAN's cost), run only when `predict_image` is asked."""
         return self._step(image, joints, state, predict_image)
 
 

@@ -59,6 +59,10 @@ class DSAELSTM(SequenceNet):
         return {"rnn_in": flat.detach() if self.stage == 2 else flat, "points": points,
                 "recon": self.decoder(flat)}
 
+    def control_encode(self, frames: torch.Tensor) -> dict[str, torch.Tensor]:
+        points, _ = self.softmax(self.encoder(frames))
+        return {"rnn_in": points.flatten(1), "points": points}
+
     def heads(self, hidden, enc):
         return {"joints": self.recurrent.joints(hidden)}
 

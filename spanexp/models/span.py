@@ -55,6 +55,10 @@ class SPAN(SequenceNet):
         points, _ = self.softmax(self.key_encoder(frames))
         return {"rnn_in": points.flatten(1), "points": points, "feat": feat}
 
+    def control_encode(self, frames: torch.Tensor) -> dict[str, torch.Tensor]:
+        points, _ = self.softmax(self.key_encoder(frames))
+        return {"rnn_in": points.flatten(1), "points": points}
+
     def heads(self, hidden: torch.Tensor, enc: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
         points = self.point_head(hidden).view(-1, self.k, 2)
         weighted = self.heatmap(points) * enc["feat"]
