@@ -68,7 +68,7 @@ def test_model_job_is_cached_and_trains_once_over_situations(compose_cfg, tmp_pa
     rows = base_joint_table(Path(r1["checkpoint"]), offsets=(-0.09, 0.0, 0.09), steps=(40,))
     assert [r["offset"] for r in rows] == [-0.09, 0.0, 0.09]
     assert rows[0]["expert@40"] < rows[1]["expert@40"] < rows[2]["expert@40"]
-    assert all(np.isfinite(r["model@40"]) for r in rows)
+    assert all(np.isfinite(r["model@40"]) and np.isfinite(r["tf@40"]) for r in rows)
 
 
 def test_parallel_rollouts_give_the_same_trials(compose_cfg, tmp_path):

@@ -6,6 +6,11 @@ in the block's lateral offset. A model that interpolates follows that line; one 
 learnt three motions shows plateaus at the taught positions' angles. This is the quick form
 of the `genmap` sweep, for development (it uses its own seed, never the evaluation seeds).
 
+Beside the closed loop it prints the teacher-forced prediction (`tf@s`: the net fed the
+expert's own frames and joints up to step s-1): when `tf` follows the expert and the closed
+loop does not, the net knows the motion one step at a time and the error is the drift of its
+own rollout, not a wrong reading of the block.
+
     python -m spanexp.eval.probe runs/train/<run>/model.ckpt [--step 10 30 60] [--seed 1]
 """
 from __future__ import annotations
@@ -20,7 +25,8 @@ OFFSETS = tuple(np.round(np.arange(-0.18, 0.1801, 0.03), 3))
 
 def base_joint_table(ckpt: Path, offsets=OFFSETS, steps=(10, 30, 60), seed: int = 1) -> list[dict]:
     """One closed-loop trial of the checkpoint and one expert demo per offset (no placement
-    noise, no expert jitter): success and joint 0 at `steps`."""
+    noise, no expert jitter): success, and joint 0 at `steps` in closed loop (`model@s`),
+    teacher-forced on the demo (`tf@s`) and in the demo (`expert@s`)."""
     import torch
 
     from ..data.collect import CollectSpec, record_episode
@@ -47,11 +53,28 @@ def base_joint_table(ckpt: Path, offsets=OFFSETS, steps=(10, 30, 60), seed: int 
         trial = Trial(layout.resolve(float(off)))
         r = run_trial(env, policy, trial, seed=seed)
         demo = record_episode(demo_spec, 0, trial)
+        tf = teacher_forced_base_joint(module, demo.images, demo.joints)
         rows.append({"offset": float(off), "success": bool(r.success),
                      **{f"model@{s}": float(r.joints[s, 0]) for s in steps},
+                     **{f"tf@{s}": float(tf[s]) for s in steps},
                      **{f"expert@{s}": float(demo.joints[s, 0]) for s in steps}})
     env.close()
     return rows
+
+
+def teacher_forced_base_joint(module, images: np.ndarray, joints: np.ndarray) -> np.ndarray:
+    """Joint 0 (rad) that the net predicts for each step 1..T-1 from the recorded steps before
+    it; index 0 holds the recorded start."""
+    import torch
+
+    from ..data.datamodule import denormalize, normalize, to_model_images
+
+    bounds = module.joint_bounds.numpy()
+    x = to_model_images(torch.from_numpy(np.ascontiguousarray(images))[None])
+    j = torch.from_numpy(normalize(joints, bounds).astype(np.float32))[None]
+    with torch.no_grad():
+        pred = module.net(x, j)["joints"][0].numpy()
+    return np.concatenate([joints[:1, 0], denormalize(pred.astype(np.float64), bounds)[:, 0]])
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -67,11 +90,11 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: --step {args.step}: steps must lie in [0, 99]")
         return 2
     rows = base_joint_table(args.ckpt, steps=tuple(args.step), seed=args.seed)
-    head = ["offset_m", "success"] + [f"model@{s}" for s in args.step] + [f"expert@{s}" for s in args.step]
+    cols = [f"{kind}@{s}" for kind in ("model", "tf", "expert") for s in args.step]
+    head = ["offset_m", "success"] + cols
     print("  ".join(f"{h:>10}" for h in head))
     for r in rows:
-        vals = [f"{r['offset']:+.3f}", str(int(r["success"]))] + [f"{r[f'model@{s}']:+.3f}" for s in args.step] \
-            + [f"{r[f'expert@{s}']:+.3f}" for s in args.step]
+        vals = [f"{r['offset']:+.3f}", str(int(r["success"]))] + [f"{r[c]:+.3f}" for c in cols]
         print("  ".join(f"{v:>10}" for v in vals))
     print(f"success: {sum(r['success'] for r in rows)}/{len(rows)}")
     return 0
