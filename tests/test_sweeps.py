@@ -1,7 +1,8 @@
 """Sweeps compose to their stated job counts; tiny multiruns really run through joblib and
-submitit_local; aggregation builds a table; malformed results are skipped; notebooks run."""
+submitit_local (and Ray, where its plugin is installed); aggregation builds a table; malformed results are skipped; notebooks run."""
 from __future__ import annotations
 
+import importlib.util
 import itertools
 import json
 import os
@@ -55,7 +56,12 @@ def _multirun(tmp_path, launcher: str, sweep_dir: Path) -> subprocess.CompletedP
     return subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
 
 
-@pytest.mark.parametrize("launcher", ["local", "local_submitit"])
+HAVE_RAY = importlib.util.find_spec("ray") is not None and \
+    importlib.util.find_spec("hydra_plugins.hydra_ray_launcher") is not None
+
+
+@pytest.mark.parametrize("launcher", ["local", "local_submitit", pytest.param(
+    "ray_cluster", marks=pytest.mark.skipif(not HAVE_RAY, reason='the Ray launcher: pip install -e ".[ray]"'))])
 def test_tiny_multirun_end_to_end_and_aggregate(tmp_path, launcher):
     sweep_dir = tmp_path / "multirun" / "tiny"
     out = _multirun(tmp_path, launcher, sweep_dir)
