@@ -115,13 +115,25 @@ def test_notebooks_execute(tmp_path):
         assert any(c.get("outputs") for c in nb.cells if c.cell_type == "code")
 
 
-def _fixture_results(root: Path) -> None:
-    """Two small result files with the real schema (hand-made: the notebooks only read them)."""
-    for sub, model, ok in (("a", "span", [1, 1, 1, 1, 1]), ("b", "softmax_lstm", [1, 0, 1, 0, 0])):
+def test_alpha_sweep_jobs_do_not_pool_into_the_paper_tables(tmp_path):
+    _fixture_results(tmp_path, extra=(("c", "span", [1, 0, 1, 0, 1], 0.0),))
+    df = agg.trials_frame(agg.find_results([tmp_path])[0])
+    t1 = agg.table1(df).set_index("model")
+    assert t1.loc["softmax_lstm", "n"] == 5  # a baseline records alpha 0 and stays in
+    assert t1.loc["span", "n"] == 5 and t1.loc["span", "untaught_%"] == 100.0  # alpha 1.0 only
+    assert set(agg.genmap_table(df).query("model == 'span'").n) == {1}
+    alpha = agg.alpha_table(df).set_index("alpha")
+    assert alpha.loc[0.0, "untaught_%"] == 0.0 and alpha.loc[1.0, "untaught_%"] == 100.0
+
+
+def _fixture_results(root: Path, extra: tuple = ()) -> None:
+    """Small result files with the real schema (hand-made: the notebooks only read them)."""
+    jobs = [("a", "span", [1, 1, 1, 1, 1], 1.0), ("b", "softmax_lstm", [1, 0, 1, 0, 0], 0.0), *extra]
+    for sub, model, ok, alpha in jobs:
         trials = [{"block_position": p, "block_offset": (i - 2) * 0.09, "taught": p in "ACE", "success": bool(s),
                    "seed": i, "attention": {"mean_object_distance_px": 2.0, "mean_jitter_px": 0.5}}
                   for i, (p, s) in enumerate(zip("ABCDE", ok))]
-        r = {"task": "picking", "model": model, "situation": "default", "alpha": 1.0, "seed": 0, "trials": trials,
+        r = {"task": "picking", "model": model, "situation": "default", "alpha": alpha, "seed": 0, "trials": trials,
              "success_rate": {"all": sum(ok) / 5}, "config": {"eval": {"trials_per_position": 1}}, "figures": {}}
         (root / sub).mkdir(parents=True)
         (root / sub / "result.json").write_text(json.dumps(r))

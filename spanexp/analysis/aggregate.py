@@ -87,7 +87,7 @@ def _taught_untaught_all(m: pd.DataFrame) -> dict:
 
 
 def table1(df: pd.DataFrame) -> pd.DataFrame:
-    d = df[(df.task == "picking") & (df.situation == "default") & df.labelled]
+    d = _paper_alpha(df[(df.task == "picking") & (df.situation == "default") & df.labelled])
     rows = []
     for model in ["softmax_lstm", "dsae_lstm", "mrae", "span"]:
         m = d[d.model == model]
@@ -100,8 +100,7 @@ def table1(df: pd.DataFrame) -> pd.DataFrame:
 
 
 def table2(df: pd.DataFrame) -> pd.DataFrame:
-    d = df[(df.task == "picking") & (df.model == "span") & df.labelled]
-    d = d[d.alpha.isin(_default_alpha(d))] if "alpha" in d and not d.empty else d
+    d = _paper_alpha(df[(df.task == "picking") & (df.model == "span") & df.labelled])
     rows = []
     for sit in ["default", "dark", "background", "obstacles"]:
         m = d[d.situation == sit]
@@ -114,7 +113,7 @@ def table2(df: pd.DataFrame) -> pd.DataFrame:
 
 
 def table3(df: pd.DataFrame) -> pd.DataFrame:
-    d = df[(df.task == "pick_place") & (df.model == "span") & df.labelled]
+    d = _paper_alpha(df[(df.task == "pick_place") & (df.model == "span") & df.labelled])
     rows = []
     for sit in ["default", "dark", "background", "obstacles"]:
         m = d[d.situation == sit]
@@ -133,9 +132,18 @@ def table3(df: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def _default_alpha(d: pd.DataFrame) -> list:
-    """Table II uses the paper's alpha; an alpha sweep in the same directory does not leak in."""
-    return [1.0] if (d.alpha == 1.0).any() else sorted(d.alpha.dropna().unique().tolist())[:1]
+def _paper_alpha(d: pd.DataFrame) -> pd.DataFrame:
+    """The paper's tables and the genmap use one alpha per model (1.0 where present; the
+    baselines, which have no point loss, record 0), so an alpha sweep's jobs in the same
+    directory do not pool into their rows."""
+    if d.empty or "alpha" not in d or d.alpha.isna().all():
+        return d
+    parts = []
+    for _, m in d.groupby("model", sort=False):
+        alphas = m.alpha.dropna().unique().tolist()
+        keep = 1.0 if 1.0 in alphas else (sorted(alphas)[0] if alphas else None)
+        parts.append(m if keep is None else m[m.alpha == keep])
+    return pd.concat(parts)
 
 
 def alpha_table(df: pd.DataFrame) -> pd.DataFrame:
@@ -151,7 +159,7 @@ def alpha_table(df: pd.DataFrame) -> pd.DataFrame:
 
 
 def genmap_table(df: pd.DataFrame) -> pd.DataFrame:
-    d = df[(df.task == "picking") & (df.situation == "default")]
+    d = _paper_alpha(df[(df.task == "picking") & (df.situation == "default")])
     if d.empty:
         return pd.DataFrame()
     g = d.groupby(["model", "block_offset"]).success.agg(["sum", "count"]).reset_index()
