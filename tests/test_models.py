@@ -141,3 +141,28 @@ def test_unknown_model_lists_options(compose_cfg):
     with pytest.raises(MissingConfigException) as err:
         compose_cfg("train", ["model=transformer"])
     assert "span" in str(err.value) or "model/transformer" in str(err.value)
+
+
+def test_learned_initial_state_trains_and_round_trips(compose_cfg, synthetic, tmp_path):
+    cfg = model_cfg(compose_cfg, "span", "+model.initial_state=learned")
+    module = build_module(cfg)
+    net = module.net
+    images, joints = torch.rand(2, 5, 3, 64, 64), torch.rand(2, 5, 8)
+    loss, _, _ = module.compute_loss(images, joints)
+    loss.backward()
+    assert net.recurrent.h0.grad.abs().sum() > 0 and net.recurrent.c0.grad.abs().sum() > 0
+    with torch.no_grad():
+        net.recurrent.h0.add_(0.5)  # a non-zero start must give the same numbers both ways
+    net.eval()
+    torch.testing.assert_close(net(images, joints, chunk=3)["joints"], net.forward_stepwise(images, joints)["joints"],
+                               atol=1e-5, rtol=1e-4)
+    module.set_bounds(np.stack([np.zeros(8), np.ones(8)]))
+    module.spanexp_meta = {"model": cfg}
+    trainer = L.Trainer(accelerator="cpu", fast_dev_run=True, logger=False, enable_progress_bar=False,
+                        enable_checkpointing=False, default_root_dir=str(tmp_path), enable_model_summary=False)
+    trainer.fit(module, datamodule=EpisodeDataModule(str(synthetic.root), batch_size=2))
+    trainer.save_checkpoint(tmp_path / "m.ckpt")
+    back, _ = load_checkpoint(str(tmp_path / "m.ckpt"))
+    torch.testing.assert_close(back.net.recurrent.h0, module.net.recurrent.h0)
+    with pytest.raises(ValueError, match="initial_state"):
+        build_module(model_cfg(compose_cfg, "span", "+model.initial_state=random"))

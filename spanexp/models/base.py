@@ -22,7 +22,17 @@ class Recurrent(nn.Module):
         self.cell = nn.LSTMCell(input_dim, hidden)
         self.joints = nn.Linear(hidden, joint_dim)
 
+    def learn_initial_state(self) -> None:
+        """Make (h0, c0) parameters instead of zeros. From a zero state every net trained here
+        predicts its first step far off (SPAN: 0.2 rad on the base joint, a fifth of its
+        teacher-forced joint error; results/README.md), and a closed loop executes that jump."""
+        self.h0 = nn.Parameter(torch.zeros(self.hidden))
+        self.c0 = nn.Parameter(torch.zeros(self.hidden))
+
     def step(self, x: torch.Tensor, state: State) -> tuple[torch.Tensor, tuple[torch.Tensor, torch.Tensor]]:
+        if state is None and hasattr(self, "h0"):
+            b = x.shape[0]
+            state = (self.h0.to(x.dtype).expand(b, -1), self.c0.to(x.dtype).expand(b, -1))
         h, c = self.cell(x, state)
         return h, (h, c)
 

@@ -18,7 +18,8 @@ class SequenceModule(L.LightningModule):
     def __init__(self, net: SequenceNet, name: str = "span", alpha: float = 1.0, image_weight: float = 1.0,
                  joint_weight: float = 1.0, lr: float = 1e-3, alpha_warmup_epochs: int = 0,
                  stage1_fraction: float = 0.5, chunk: int = 0, net_config: Optional[dict] = None,
-                 image_size: int = 64, channels_last: bool = True, joint_feedback: float = 0.0):
+                 image_size: int = 64, channels_last: bool = True, joint_feedback: float = 0.0,
+                 initial_state: str = "zero"):
         super().__init__()
         if alpha < 0:
             raise ValueError(f"model.alpha={alpha}: the point-loss weight must be >= 0")
@@ -27,6 +28,10 @@ class SequenceModule(L.LightningModule):
         if not 0.0 <= joint_feedback <= 1.0:
             raise ValueError(f"model.joint_feedback={joint_feedback} must lie in [0, 1] "
                              "(0 = teacher forcing, 1 = the net's own joint predictions fed back)")
+        if initial_state not in ("zero", "learned"):
+            raise ValueError(f"model.initial_state={initial_state!r}: use 'zero' (the paper's LSTM) or 'learned'")
+        if initial_state == "learned":
+            net.recurrent.learn_initial_state()
         self.joint_feedback = joint_feedback
         self.net = net
         self.name = name
@@ -41,7 +46,7 @@ class SequenceModule(L.LightningModule):
         self.save_hyperparameters({"name": name, "alpha": alpha, "image_weight": image_weight,
                                    "joint_weight": joint_weight, "lr": lr, "alpha_warmup_epochs": alpha_warmup_epochs,
                                    "stage1_fraction": stage1_fraction, "chunk": chunk, "joint_feedback": joint_feedback,
-                                   "net_config": net_config or {}, "image_size": image_size})
+                                   "initial_state": initial_state, "net_config": net_config or {}, "image_size": image_size})
         self.register_buffer("joint_bounds", torch.zeros(2, net.joint_dim))
         self.register_buffer("bounds_set", torch.tensor(False))
         self.augmentation = None
