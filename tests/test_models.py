@@ -144,7 +144,7 @@ def test_unknown_model_lists_options(compose_cfg):
 
 
 def test_learned_initial_state_trains_and_round_trips(compose_cfg, synthetic, tmp_path):
-    cfg = model_cfg(compose_cfg, "span", "+model.initial_state=learned")
+    cfg = model_cfg(compose_cfg, "span", "model.initial_state=learned")
     module = build_module(cfg)
     net = module.net
     images, joints = torch.rand(2, 5, 3, 64, 64), torch.rand(2, 5, 8)
@@ -165,4 +165,4 @@ def test_learned_initial_state_trains_and_round_trips(compose_cfg, synthetic, tm
     back, _ = load_checkpoint(str(tmp_path / "m.ckpt"))
     torch.testing.assert_close(back.net.recurrent.h0, module.net.recurrent.h0)
     with pytest.raises(ValueError, match="initial_state"):
-        build_module(model_cfg(compose_cfg, "span", "+model.initial_state=random"))
+        build_module(model_cfg(compose_cfg, "span", "model.initial_state=random"))
