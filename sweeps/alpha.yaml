@@ -2,7 +2,7 @@
 # the attention points. Measured: success, point-to-object distance (px) and jitter (px).
 #   spanexp-run -cd sweeps -cn alpha
 # Jobs: 4 (4 trainings; alpha=1 is shared with table1's span job).
-# Time on 2 cores: not measured yet; ~35 min after table1 (3 new SPAN trainings of ~11 min).
+# Time on 2 cores: 36 min 11 s measured after table1 (3 new SPAN trainings of 11-13 min; session-2 recipe).
 defaults:
   - /run
   - /sweep_base

@@ -3,7 +3,7 @@
 # beyond the taught A, C, E, which the paper's five points cannot show.
 #   spanexp-run -cd sweeps -cn genmap
 # Jobs: 4 (trainings shared with table1; 4 evaluations of 330 trials).
-# Time on 2 cores: 4 min 57 s measured after table1 (~38 min alone).
+# Time on 2 cores: 5 min 17 s measured after table1 (~38 min alone).
 defaults:
   - /run
   - /sweep_base
