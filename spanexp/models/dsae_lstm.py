@@ -53,15 +53,14 @@ class DSAELSTM(SequenceNet):
         for p in [*self.encoder.parameters(), *self.softmax.parameters(), *self.decoder.parameters()]:
             p.requires_grad_(stage != 2)
 
-    def encode(self, frames: torch.Tensor) -> dict[str, torch.Tensor]:
-        points, _ = self.softmax(self.encoder(frames))
-        flat = points.flatten(1)
-        return {"rnn_in": flat.detach() if self.stage == 2 else flat, "points": points,
-                "recon": self.decoder(flat)}
-
     def control_encode(self, frames: torch.Tensor) -> dict[str, torch.Tensor]:
         points, _ = self.softmax(self.encoder(frames))
         return {"rnn_in": points.flatten(1), "points": points}
+
+    def encode(self, frames: torch.Tensor) -> dict[str, torch.Tensor]:
+        enc = self.control_encode(frames)
+        flat = enc["rnn_in"]
+        return dict(enc, rnn_in=flat.detach() if self.stage == 2 else flat, recon=self.decoder(flat))
 
     def heads(self, hidden, enc):
         return {"joints": self.recurrent.joints(hidden)}

@@ -50,14 +50,12 @@ class SPAN(SequenceNet):
         self.heatmap = GaussianHeatmap(self.map_size, self.map_size, heatmap_size)
         self.decoder = deconv_stack(list(reversed(chans)))
 
-    def encode(self, frames: torch.Tensor) -> dict[str, torch.Tensor]:
-        feat = self.image_encoder(frames)
-        points, _ = self.softmax(self.key_encoder(frames))
-        return {"rnn_in": points.flatten(1), "points": points, "feat": feat}
-
     def control_encode(self, frames: torch.Tensor) -> dict[str, torch.Tensor]:
         points, _ = self.softmax(self.key_encoder(frames))
         return {"rnn_in": points.flatten(1), "points": points}
+
+    def encode(self, frames: torch.Tensor) -> dict[str, torch.Tensor]:
+        return dict(self.control_encode(frames), feat=self.image_encoder(frames))
 
     def heads(self, hidden: torch.Tensor, enc: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
         points = self.point_head(hidden).view(-1, self.k, 2)
