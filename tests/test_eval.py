@@ -71,6 +71,22 @@ def test_model_job_is_cached_and_trains_once_over_situations(compose_cfg, tmp_pa
     assert all(np.isfinite(r["model@40"]) and np.isfinite(r["tf@40"]) for r in rows)
 
 
+def test_place_stage_probe_reads_the_expert_and_a_model(compose_cfg):
+    """The pick-and-place probe: the expert's replayed demo lifts the block and sets it on the
+    sheet; a (barely trained) model's row is measured the same way."""
+    from spanexp.eval.probe import place_stage_table
+
+    cfg = compose_cfg("run", [*QUICK, "task=pick_place", "task.demos.places=[A]", "logger=none"])
+    ckpt = stages.train_stage(cfg, progress=False)
+    rows = place_stage_table(Path(ckpt), blocks=("A",), places=("A", "E"))
+    assert [(r["block"], r["place"]) for r in rows] == [("A", "A"), ("A", "E")]
+    for r in rows:
+        assert r["expert_success"] and r["expert_lift_cm"] > 3 and abs(r["expert_rest_vs_sheet_cm"]) < 2
+        assert r["expert_released_at"] is not None and np.isfinite(r["model_lift_cm"])
+    with pytest.raises(ValueError, match="not trained for pick_place"):
+        place_stage_table(Path(stages.train_stage(compose_cfg("run", [*QUICK, "logger=none"]), progress=False)))
+
+
 def test_parallel_rollouts_give_the_same_trials(compose_cfg, tmp_path):
     base = [*QUICK, "eval.positions=[A,B]", "eval.videos=true", "logger=none"]
     one, _ = stages.eval_stage(compose_cfg("run", [*base, "eval.n_workers=1", f"eval_dir={tmp_path / 'one'}"]),

@@ -12,6 +12,10 @@ loop does not, the net knows the motion one step at a time and the error is the 
 own rollout, not a wrong reading of the block.
 
     python -m spanexp.eval.probe runs/train/<run>/model.ckpt [--step 10 30 60] [--seed 1]
+
+For a pick-and-place model it prints, per block/place combination (taught ones by default),
+which stage a closed-loop trial reached: the block's highest lift, where it came to rest
+against the sheet, and when the gripper opened, beside the expert's demo of the same layout.
 """
 from __future__ import annotations
 
@@ -42,7 +46,7 @@ def base_joint_table(ckpt: Path, offsets=OFFSETS, steps=(10, 30, 60), seed: int 
     torch.set_num_threads(1)
     module, meta = load_checkpoint(str(ckpt))
     if meta.get("task", {}).get("name", "picking") != "picking":
-        raise ValueError(f"{ckpt} was trained for {meta['task']['name']}; the probe is for picking models")
+        raise ValueError(f"{ckpt} was trained for {meta['task']['name']}; use place_stage_table for it")
     task = TaskSpec("picking", 100, 0.0, int(meta["model"]["net"].get("image_size", 64)))
     env = make_env(task, Situation())
     policy = ModelPolicy(module, input_mix=1.0, precision="fp32")
@@ -60,6 +64,91 @@ def base_joint_table(ckpt: Path, offsets=OFFSETS, steps=(10, 30, 60), seed: int 
                      **{f"expert@{s}": float(demo.joints[s, 0]) for s in steps}})
     env.close()
     return rows
+
+
+def place_stage_table(ckpt: Path, blocks=("A", "C", "E"), places=("A", "C", "E"), seed: int = 1) -> list[dict]:
+    """One closed-loop trial of a pick-and-place checkpoint per block/place pair (no placement
+    noise), and the still expert's demo of the same layout: how high the block rose (cm), how
+    far it rests from the sheet's centre along the A..E line (cm), and the step the gripper
+    command last fell below 0.5 after closing (None: never released)."""
+    import torch
+
+    from ..data.collect import CollectSpec, record_episode
+    from ..models.registry import load_checkpoint
+    from ..policy.model_policy import ModelPolicy
+    from ..sim import layout
+    from ..sim.env import make_env
+    from ..sim.expert import ExpertConfig
+    from ..sim.situation import Situation
+    from ..sim.tasks import TaskSpec, Trial
+    from .rollout import run_trial
+
+    torch.set_num_threads(1)
+    module, meta = load_checkpoint(str(ckpt))
+    if meta.get("task", {}).get("name") != "pick_place":
+        raise ValueError(f"{ckpt} was not trained for pick_place; use base_joint_table for picking models")
+    task = TaskSpec("pick_place", 100, 0.0, int(meta["model"]["net"].get("image_size", 64)))
+    env = make_env(task, Situation())
+    policy = ModelPolicy(module, input_mix=1.0, precision="fp32")
+    demo_spec = CollectSpec(task, Situation(), expert=ExpertConfig(timing_jitter=0.0, offset_jitter=0.0,
+                                                                   height_jitter=0.0))
+    rows = []
+    for b in blocks:
+        for p in places:
+            trial = Trial(layout.resolve(b), layout.resolve(p))
+            model_run = _stages(env, lambda: run_trial(env, policy, trial, seed=seed), trial)
+            expert_run = _stages(env, lambda: _replay(env, record_episode(demo_spec, 0, trial), trial, seed), trial)
+            rows.append({"block": b, "place": p, **{f"model_{k}": v for k, v in model_run.items()},
+                         **{f"expert_{k}": v for k, v in expert_run.items()}})
+    env.close()
+    return rows
+
+
+def _replay(env, demo, trial, seed: int):
+    """Drive the sim with a recorded demo's joint targets (open loop), like run_trial does."""
+    from .rollout import run_trial
+
+    class _Replay:
+        info: dict = {}
+
+        def __init__(self) -> None:
+            self.t = 0
+
+        def reset(self, _info) -> None:
+            self.t = 0
+
+        def act(self, _image, _joints):
+            self.t += 1
+            return demo.joints[min(self.t, len(demo.joints) - 1)]
+
+    return run_trial(env, _Replay(), trial, seed=seed)
+
+
+def _stages(env, rollout, trial) -> dict:
+    """Run `rollout` while tracking the block, then summarise the stages it reached."""
+    from ..sim import layout
+
+    heights, grip = [], []
+    step = env.step
+
+    def tracked(action):
+        ts = step(action)
+        heights.append(float(ts.observation["block_pos"][2]))
+        grip.append(float(ts.observation["joints"][7]))
+        return ts
+
+    env.step = tracked
+    try:
+        result = rollout()
+    finally:
+        del env.step
+    block = env.ground_truth()["block"]
+    closed = [i for i, g in enumerate(grip) if g >= 0.5]
+    released = next((i + 1 for i in range(closed[0], len(grip)) if grip[i] < 0.5), None) if closed else None
+    return {"success": bool(result.success),
+            "lift_cm": round(100 * (max(heights) - layout.BLOCK_HALF[2]), 1),
+            "rest_vs_sheet_cm": round(100 * (float(block[1]) - env.task.sheet_xy[1]), 1),
+            "released_at": released}
 
 
 def teacher_forced_base_joint(module, images: np.ndarray, joints: np.ndarray) -> np.ndarray:
@@ -89,6 +178,10 @@ def main(argv: list[str] | None = None) -> int:
     if not all(0 <= s < 100 for s in args.step):
         print(f"error: --step {args.step}: steps must lie in [0, 99]")
         return 2
+    from ..models.registry import load_checkpoint
+
+    if load_checkpoint(str(args.ckpt))[1].get("task", {}).get("name") == "pick_place":
+        return _print_place(place_stage_table(args.ckpt, seed=args.seed))
     rows = base_joint_table(args.ckpt, steps=tuple(args.step), seed=args.seed)
     cols = [f"{kind}@{s}" for kind in ("model", "tf", "expert") for s in args.step]
     head = ["offset_m", "success"] + cols
@@ -97,6 +190,16 @@ def main(argv: list[str] | None = None) -> int:
         vals = [f"{r['offset']:+.3f}", str(int(r["success"]))] + [f"{r[c]:+.3f}" for c in cols]
         print("  ".join(f"{v:>10}" for v in vals))
     print(f"success: {sum(r['success'] for r in rows)}/{len(rows)}")
+    return 0
+
+
+def _print_place(rows: list[dict]) -> int:
+    keys = ["success", "lift_cm", "rest_vs_sheet_cm", "released_at"]
+    head = ["block", "place"] + [f"{who}_{k}" for who in ("model", "expert") for k in keys]
+    print("  ".join(f"{h:>10}" for h in head))
+    for r in rows:
+        print("  ".join(f"{str(r[h] if not isinstance(r[h], bool) else int(r[h])):>10}" for h in head))
+    print(f"success: {sum(r['model_success'] for r in rows)}/{len(rows)}")
     return 0
 
 
