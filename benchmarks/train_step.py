@@ -35,7 +35,7 @@ def one_variant(name: str, threads: int, batch: int, reps: int) -> dict:
     torch.set_num_threads(threads)
     torch.manual_seed(0)
     cfg = OmegaConf.load(ROOT / "conf/model/span.yaml")
-    cfg.net.joint_dim, cfg.net.image_size, cfg.alpha = 8, 64, 1.0
+    cfg.net.joint_dim, cfg.net.image_size, cfg.net.k, cfg.alpha = 8, 64, 5, 1.0
     trainer = OmegaConf.load(ROOT / "conf/trainer/default.yaml")
     module = build_module(OmegaConf.to_container(cfg))
     if name != "default":
@@ -76,7 +76,7 @@ def step_ms(precision: str, threads: int = 1, steps: int = 300) -> float:
 
     torch.set_num_threads(threads)
     cfg = OmegaConf.load(ROOT / "conf/model/span.yaml")
-    cfg.net.joint_dim, cfg.net.image_size, cfg.alpha = 8, 64, 1.0
+    cfg.net.joint_dim, cfg.net.image_size, cfg.net.k, cfg.alpha = 8, 64, 5, 1.0
     module = build_module(OmegaConf.to_container(cfg))
     module.set_bounds(np.stack([np.zeros(8), np.ones(8)]))
     policy = ModelPolicy(module, precision=precision)

@@ -5,6 +5,7 @@ episode_steps: 100        # 10 s at 10 Hz
 placement_noise: 0.005    # uniform +-5 mm on x and y at every reset
 image_size: 64
 joint_dim: 8              # 7 arm joints + gripper command
+attention_points: 5       # SPAN's k (the paper leaves it open): 5 as in EIPL's SARNN; the block and the hand
 positions: [A, B, C, D, E]
 taught: [A, C, E]
 places: []
