@@ -28,7 +28,7 @@ def compose_sweep(name: str, root: Path, overrides: tuple = ()):
                        overrides=[f"hydra.searchpath=[file://{CONF}]", f"paths.root={root}", *overrides])
 
 
-@pytest.mark.parametrize("name", ["table1", "table2", "table3", "alpha", "genmap"])
+@pytest.mark.parametrize("name", ["table1", "table2", "table3", "alpha", "genmap", "seeds"])
 def test_sweep_composes_to_stated_job_count(name, tmp_path):
     cfg = compose_sweep(name, tmp_path)
     params = cfg.hydra.sweeper.params
