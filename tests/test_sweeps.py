@@ -126,6 +126,20 @@ def test_alpha_sweep_jobs_do_not_pool_into_the_paper_tables(tmp_path):
     assert alpha.loc[0.0, "untaught_%"] == 0.0 and alpha.loc[1.0, "untaught_%"] == 100.0
 
 
+def test_place_grid_shows_each_block_place_combination(tmp_path):
+    trials = [{"block_position": b, "place_position": q, "taught": b in "ACE", "place_taught": q in "ACE",
+               "success": b == q, "seed": i} for i, (b, q) in enumerate([("A", "A"), ("A", "E"), ("B", "A")] * 2)]
+    r = {"task": "pick_place", "model": "span", "situation": "default", "alpha": 1.0, "seed": 0, "trials": trials,
+         "success_rate": {"all": 1 / 3}, "config": {"eval": {"trials_per_position": 2}}}
+    (tmp_path / "j").mkdir()
+    (tmp_path / "j" / "result.json").write_text(json.dumps(r))
+    df = agg.trials_frame(agg.find_results([tmp_path])[0])
+    grid = agg.place_grids(df)["default"]
+    assert grid.loc["A", "A"] == 100.0 and grid.loc["A", "E"] == 0.0 and grid.loc["B", "A"] == 0.0
+    figs = agg.write_figures(df, tmp_path / "figures")
+    assert figs["place_grid"].stat().st_size > 1000
+
+
 def _fixture_results(root: Path, extra: tuple = ()) -> None:
     """Small result files with the real schema (hand-made: the notebooks only read them)."""
     jobs = [("a", "span", [1, 1, 1, 1, 1], 1.0), ("b", "softmax_lstm", [1, 0, 1, 0, 0], 0.0), *extra]

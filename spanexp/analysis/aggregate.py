@@ -11,6 +11,7 @@ import sys
 from pathlib import Path
 from typing import Iterable, Optional
 
+import numpy as np
 import pandas as pd
 
 from .. import io
@@ -18,6 +19,7 @@ from ..eval.metrics import normal_halfwidth, wilson
 from . import paper
 
 REQUIRED = ("task", "model", "situation", "trials", "success_rate", "config")
+PAPER_SITUATIONS = ("default", "dark", "background", "obstacles")  # Tables II and III, in the paper's order
 
 
 def find_results(roots: Iterable[str | os.PathLike]) -> tuple[list[dict], list[tuple[str, str]]]:
@@ -102,7 +104,7 @@ def table1(df: pd.DataFrame) -> pd.DataFrame:
 def table2(df: pd.DataFrame) -> pd.DataFrame:
     d = _paper_alpha(df[(df.task == "picking") & (df.model == "span") & df.labelled])
     rows = []
-    for sit in ["default", "dark", "background", "obstacles"]:
+    for sit in PAPER_SITUATIONS:
         m = d[d.situation == sit]
         if m.empty:
             continue
@@ -115,7 +117,7 @@ def table2(df: pd.DataFrame) -> pd.DataFrame:
 def table3(df: pd.DataFrame) -> pd.DataFrame:
     d = _paper_alpha(df[(df.task == "pick_place") & (df.model == "span") & df.labelled])
     rows = []
-    for sit in ["default", "dark", "background", "obstacles"]:
+    for sit in PAPER_SITUATIONS:
         m = d[d.situation == sit]
         if m.empty:
             continue
@@ -220,7 +222,37 @@ def write_figures(df: pd.DataFrame, out: Path) -> dict[str, Path]:
         ax2.set_ylabel("success %")
         ax.legend(fontsize=8, loc="upper left")
         figs["alpha"] = _save(fig, out / "alpha_stability.png")
+    grid = place_grids(df)
+    if grid:
+        figs["place_grid"] = _save(_draw_place_grids(grid), out / "place_grid.png")
     return figs
+
+
+def place_grids(df: pd.DataFrame) -> dict[str, pd.DataFrame]:
+    """Pick-and-place success (%) per block (rows) and place (columns), one grid per situation:
+    Table III's four categories pool these cells, the grid shows which combinations fail."""
+    d = df[(df.task == "pick_place") & df.labelled & df.place_position.notna()]
+    grids = {sit: (m.groupby(["block_position", "place_position"]).success.mean().unstack() * 100)
+             for sit, m in d.groupby("situation")}
+    order = [s for s in PAPER_SITUATIONS if s in grids] + sorted(set(grids) - set(PAPER_SITUATIONS))
+    return {s: grids[s] for s in order}
+
+
+def _draw_place_grids(grids: dict[str, pd.DataFrame]):
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, len(grids), figsize=(2.6 * len(grids), 2.8), squeeze=False)
+    for ax, (sit, g) in zip(axes[0], grids.items()):
+        ax.imshow(g.values, vmin=0, vmax=100, cmap="viridis")
+        ax.set_xticks(range(g.shape[1]), g.columns)
+        ax.set_yticks(range(g.shape[0]), g.index)
+        for (i, j), v in np.ndenumerate(g.values):
+            ax.text(j, i, f"{v:.0f}", ha="center", va="center", fontsize=7, color="w" if v < 60 else "k")
+        ax.set_title(sit, fontsize=9)
+        ax.set_xlabel("place")
+    axes[0][0].set_ylabel("block")
+    fig.suptitle("Pick-and-place success % per block and place (taught A, C, E)", fontsize=9)
+    return fig
 
 
 def _save(fig, path: Path) -> Path:
