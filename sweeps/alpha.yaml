@@ -2,7 +2,7 @@
 # the attention points. Measured: success, point-to-object distance (px) and jitter (px).
 #   spanexp-run -cd sweeps -cn alpha
 # Jobs: 4 (4 trainings; alpha=1 is shared with table1's span job).
-# Time on 2 cores: 36 min 11 s measured after table1 (3 new SPAN trainings of 11-13 min; session-2 recipe).
+# Time on 2 cores: 37 min 22 s measured after table1 (3 new SPAN trainings of 11-13 min; session 4).
 defaults:
   - /run
   - /sweep_base
