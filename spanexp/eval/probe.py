@@ -15,7 +15,7 @@ own rollout, not a wrong reading of the block.
 
 For a pick-and-place model it prints, per block/place combination (taught ones by default),
 which stage a closed-loop trial reached: the block's highest lift, where it came to rest
-against the sheet, and when the gripper opened, beside the expert's demo of the same layout.
+against the sheet, and when the gripper opened, beside the still expert's trial of the same layout.
 """
 from __future__ import annotations
 
@@ -68,12 +68,11 @@ def base_joint_table(ckpt: Path, offsets=OFFSETS, steps=(10, 30, 60), seed: int 
 
 def place_stage_table(ckpt: Path, blocks=("A", "C", "E"), places=("A", "C", "E"), seed: int = 1) -> list[dict]:
     """One closed-loop trial of a pick-and-place checkpoint per block/place pair (no placement
-    noise), and the still expert's demo of the same layout: how high the block rose (cm), how
+    noise), and the still expert's trial of the same layout: how high the block rose (cm), how
     far it rests from the sheet's centre along the A..E line (cm), and the step the gripper
-    command last fell below 0.5 after closing (None: never released)."""
+    command first fell below 0.5 after closing (None: never released)."""
     import torch
 
-    from ..data.collect import CollectSpec, record_episode
     from ..models.registry import load_checkpoint
     from ..policy.model_policy import ModelPolicy
     from ..sim import layout
@@ -81,6 +80,7 @@ def place_stage_table(ckpt: Path, blocks=("A", "C", "E"), places=("A", "C", "E")
     from ..sim.expert import ExpertConfig
     from ..sim.situation import Situation
     from ..sim.tasks import TaskSpec, Trial
+    from .expert_policy import ExpertPolicy
     from .rollout import run_trial
 
     torch.set_num_threads(1)
@@ -89,66 +89,33 @@ def place_stage_table(ckpt: Path, blocks=("A", "C", "E"), places=("A", "C", "E")
         raise ValueError(f"{ckpt} was not trained for pick_place; use base_joint_table for picking models")
     task = TaskSpec("pick_place", 100, 0.0, int(meta["model"]["net"].get("image_size", 64)))
     env = make_env(task, Situation())
-    policy = ModelPolicy(module, input_mix=1.0, precision="fp32")
-    demo_spec = CollectSpec(task, Situation(), expert=ExpertConfig(timing_jitter=0.0, offset_jitter=0.0,
-                                                                   height_jitter=0.0))
+    policies = {"model": ModelPolicy(module, input_mix=1.0, precision="fp32"),
+                "expert": ExpertPolicy(env.physics.model.ptr, task.episode_steps)}
+    policies["expert"].expert.cfg = ExpertConfig(timing_jitter=0.0, offset_jitter=0.0, height_jitter=0.0)
     rows = []
     for b in blocks:
         for p in places:
             trial = Trial(layout.resolve(b), layout.resolve(p))
-            model_run = _stages(env, lambda: run_trial(env, policy, trial, seed=seed), trial)
-            expert_run = _stages(env, lambda: _replay(env, record_episode(demo_spec, 0, trial), trial, seed), trial)
-            rows.append({"block": b, "place": p, **{f"model_{k}": v for k, v in model_run.items()},
-                         **{f"expert_{k}": v for k, v in expert_run.items()}})
+            row = {"block": b, "place": p}
+            for who, policy in policies.items():
+                stages = _stages(run_trial(env, policy, trial, seed=seed), env.task.sheet_xy)
+                row.update({f"{who}_{k}": v for k, v in stages.items()})
+            rows.append(row)
     env.close()
     return rows
 
 
-def _replay(env, demo, trial, seed: int):
-    """Drive the sim with a recorded demo's joint targets (open loop), like run_trial does."""
-    from .rollout import run_trial
-
-    class _Replay:
-        info: dict = {}
-
-        def __init__(self) -> None:
-            self.t = 0
-
-        def reset(self, _info) -> None:
-            self.t = 0
-
-        def act(self, _image, _joints):
-            self.t += 1
-            return demo.joints[min(self.t, len(demo.joints) - 1)]
-
-    return run_trial(env, _Replay(), trial, seed=seed)
-
-
-def _stages(env, rollout, trial) -> dict:
-    """Run `rollout` while tracking the block, then summarise the stages it reached."""
+def _stages(result, sheet_xy: np.ndarray) -> dict:
+    """What a pick-and-place trial reached: lift, rest against the sheet, release step."""
     from ..sim import layout
 
-    heights, grip = [], []
-    step = env.step
-
-    def tracked(action):
-        ts = step(action)
-        heights.append(float(ts.observation["block_pos"][2]))
-        grip.append(float(ts.observation["joints"][7]))
-        return ts
-
-    env.step = tracked
-    try:
-        result = rollout()
-    finally:
-        del env.step
-    block = env.ground_truth()["block"]
-    closed = [i for i, g in enumerate(grip) if g >= 0.5]
-    released = next((i + 1 for i in range(closed[0], len(grip)) if grip[i] < 0.5), None) if closed else None
+    grip = result.joints[:, 7]
+    closed = np.flatnonzero(grip >= 0.5)
+    opened = np.flatnonzero(grip[closed[0]:] < 0.5) if closed.size else np.array([])
     return {"success": bool(result.success),
-            "lift_cm": round(100 * (max(heights) - layout.BLOCK_HALF[2]), 1),
-            "rest_vs_sheet_cm": round(100 * (float(block[1]) - env.task.sheet_xy[1]), 1),
-            "released_at": released}
+            "lift_cm": round(100 * (float(result.block_pos[:, 2].max()) - layout.BLOCK_HALF[2]), 1),
+            "rest_vs_sheet_cm": round(100 * (float(result.block_pos[-1, 1]) - float(sheet_xy[1])), 1),
+            "released_at": int(closed[0] + opened[0]) if opened.size else None}
 
 
 def teacher_forced_base_joint(module, images: np.ndarray, joints: np.ndarray) -> np.ndarray:
@@ -198,7 +165,7 @@ def _print_place(rows: list[dict]) -> int:
     head = ["block", "place"] + [f"{who}_{k}" for who in ("model", "expert") for k in keys]
     print("  ".join(f"{h:>10}" for h in head))
     for r in rows:
-        print("  ".join(f"{str(r[h] if not isinstance(r[h], bool) else int(r[h])):>10}" for h in head))
+        print("  ".join(f"{int(r[h]) if isinstance(r[h], bool) else r[h]!s:>10}" for h in head))
     print(f"success: {sum(r['model_success'] for r in rows)}/{len(rows)}")
     return 0
 

@@ -18,6 +18,7 @@ class TrialResult:
     joints: Optional[np.ndarray] = None  # measured [T, D]
     info: dict[str, np.ndarray] = field(default_factory=dict)  # stacked policy info [T, ...]
     objects_px: Optional[np.ndarray] = None  # [T, M, 2] task objects in the image
+    block_pos: Optional[np.ndarray] = None  # [T, 3] the block in the world (analysis only)
     attention: Optional[dict] = None
 
 
@@ -27,20 +28,21 @@ def run_trial(env: IiwaEnv, policy, trial: Trial, seed: int, record: bool = Fals
     ts = env.reset(trial, seed)
     policy.reset({"block_xy": env.task.block_xy.copy(),
                   "sheet_xy": env.task.sheet_xy.copy() if env.spec.with_sheet else None, "seed": seed})
-    frames, joints, infos, objects = [], [], [], []
+    frames, joints, infos, objects, blocks = [], [], [], [], []
     for step in range(env.spec.episode_steps):
         obs = ts.observation
         if record:
             frames.append(obs["image"])
         joints.append(obs["joints"])
         objects.append(_objects_px(env, obs))
+        blocks.append(obs["block_pos"])
         if step == env.spec.episode_steps - 1:
             break
         action = policy.act(obs["image"], obs["joints"])
         infos.append(dict(policy.info))
         ts = env.step(action)
     result = TrialResult(env.success(), np.stack(frames) if record else None, np.stack(joints),
-                         objects_px=np.stack(objects))
+                         objects_px=np.stack(objects), block_pos=np.stack(blocks))
     if infos and infos[0]:
         result.info = {k: np.stack([i[k] for i in infos]) for k in infos[0]}
     if points_to_px is not None and "enc_points" in result.info:
