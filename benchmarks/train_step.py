@@ -8,7 +8,10 @@ Variants, each in a fresh process (so peak RSS is its own):
   batched_fp32     encoders/decoders over all frames of the batch at once, fp32
   batched_bf16     the same under torch.autocast("cpu", bfloat16)
   default          the path spanexp-train uses (model/span.yaml + trainer/default.yaml)
-Then one closed-loop step: ModelPolicy.act (batch 1, 1 thread), fp32 and bf16 (eval default).
+Then one closed-loop step: ModelPolicy.act (batch 1, 1 thread), fp32 and bf16 (eval default),
+and the arithmetic behind the ratios: the pass's FLOPs (torch's FlopCounterMode, forward and
+backward), the rate each variant reached, and this CPU's matmul ceiling in fp32 and bf16 at the
+same thread count, so the rate a 4x speedup would need can be read against what the CPU can do.
 
 Last three lines: `speedup_vs_stepwise: <x>`, `peak_mb: <MB>`, `step_ms: <ms>` (of the default path).
 """
@@ -28,16 +31,12 @@ sys.path.insert(0, str(ROOT))
 
 def one_variant(name: str, threads: int, batch: int, reps: int) -> dict:
     import torch
-
-    from spanexp.models.registry import build_module
     from omegaconf import OmegaConf
 
     torch.set_num_threads(threads)
     torch.manual_seed(0)
-    cfg = OmegaConf.load(ROOT / "conf/model/span.yaml")
-    cfg.net.joint_dim, cfg.net.image_size, cfg.net.k, cfg.alpha = 8, 64, 5, 1.0
     trainer = OmegaConf.load(ROOT / "conf/trainer/default.yaml")
-    module = build_module(OmegaConf.to_container(cfg))
+    module = _module()
     if name != "default":
         module.chunk, module.channels_last = 0, False
         module.net.to(memory_format=torch.contiguous_format)
@@ -62,7 +61,44 @@ def one_variant(name: str, threads: int, batch: int, reps: int) -> dict:
             opt.step()
         times.append(time.perf_counter() - start)
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    return {"variant": name, "seconds": min(times), "peak_mb": peak_mb, "bf16": bf16}
+    return {"variant": name, "seconds": min(times), "all_seconds": times, "peak_mb": peak_mb, "bf16": bf16}
+
+
+def pass_flops(batch: int) -> float:
+    """FLOPs of one pass (12 sequences, forward + backward) as torch counts them."""
+    import torch
+    from torch.utils.flop_counter import FlopCounterMode
+
+    module = _module()
+    images = torch.randint(0, 256, (batch, 100, 64, 64, 3), dtype=torch.uint8)
+    joints = torch.rand(batch, 100, 8)
+    with FlopCounterMode(display=False) as counter:
+        module.training_loss((images, joints))[0].backward()
+    return counter.get_total_flops() * 12 / batch
+
+
+def matmul_gflops(threads: int, dtype: str, n: int = 2048, reps: int = 10) -> float:
+    """This CPU's dense-matmul rate: the ceiling no convolution pass here can beat."""
+    import torch
+
+    torch.set_num_threads(threads)
+    a = torch.rand(n, n, dtype=getattr(torch, dtype))
+    b = torch.rand(n, n, dtype=getattr(torch, dtype))
+    a @ b
+    start = time.perf_counter()
+    for _ in range(reps):
+        a @ b
+    return 2 * n ** 3 * reps / (time.perf_counter() - start) / 1e9
+
+
+def _module():
+    from omegaconf import OmegaConf
+
+    from spanexp.models.registry import build_module
+
+    cfg = OmegaConf.load(ROOT / "conf/model/span.yaml")
+    cfg.net.joint_dim, cfg.net.image_size, cfg.net.k, cfg.alpha = 8, 64, 5, 1.0
+    return build_module(OmegaConf.to_container(cfg))
 
 
 def step_ms(precision: str, threads: int = 1, steps: int = 300) -> float:
@@ -70,14 +106,10 @@ def step_ms(precision: str, threads: int = 1, steps: int = 300) -> float:
     import numpy as np
     import torch
 
-    from spanexp.models.registry import build_module
     from spanexp.policy.model_policy import ModelPolicy
-    from omegaconf import OmegaConf
 
     torch.set_num_threads(threads)
-    cfg = OmegaConf.load(ROOT / "conf/model/span.yaml")
-    cfg.net.joint_dim, cfg.net.image_size, cfg.net.k, cfg.alpha = 8, 64, 5, 1.0
-    module = build_module(OmegaConf.to_container(cfg))
+    module = _module()
     module.set_bounds(np.stack([np.zeros(8), np.ones(8)]))
     policy = ModelPolicy(module, precision=precision)
     policy.reset()
@@ -116,6 +148,13 @@ def main() -> None:
     ms32 = step_ms("fp32")
     ms = step_ms("bf16")
     print(f"closed-loop step (ModelPolicy.act, batch 1, 1 thread): fp32 {ms32:.2f} ms, bf16 (default) {ms:.2f} ms")
+    flops = pass_flops(args.batch)
+    print(f"pass FLOPs (forward + backward, FlopCounterMode): {flops / 1e9:.0f} G")
+    for row in rows:
+        print(f"{row['variant']:<14} {flops / row['seconds'] / 1e9:6.0f} GFLOP/s")
+    print(f"matmul ceiling ({args.threads} threads, 2048^2): fp32 {matmul_gflops(args.threads, 'float32'):.0f} GFLOP/s, "
+          f"bf16 {matmul_gflops(args.threads, 'bfloat16'):.0f} GFLOP/s; 4x the step-wise loop needs "
+          f"{4 * flops / ref / 1e9:.0f} GFLOP/s")
     print(f"speedup_vs_stepwise: {ref / default['seconds']:.2f}")
     print(f"peak_mb: {default['peak_mb']:.0f}")
     print(f"step_ms: {ms:.2f}")
