@@ -151,3 +151,19 @@ def _fixture_results(root: Path, extra: tuple = ()) -> None:
              "success_rate": {"all": sum(ok) / 5}, "config": {"eval": {"trials_per_position": 1}}, "figures": {}}
         (root / sub).mkdir(parents=True)
         (root / sub / "result.json").write_text(json.dumps(r))
+
+
+def test_committed_results_point_at_committed_checkpoints():
+    """Every archived result.json under results/ (history included) names a checkpoint that is
+    committed, with its train.json beside it, so `spanexp-eval ckpt_path=...` can replay it."""
+    results = sorted((ROOT / "results").glob("**/jobs/**/result.json"))
+    assert results, "no archived results under results/"
+    missing = []
+    for path in results:
+        rel = json.loads(path.read_text()).get("archived", {}).get("checkpoint")
+        if rel is None:
+            continue
+        ckpt = (path.parent / rel).resolve()
+        if not (ckpt.is_file() and ckpt.with_name("train.json").is_file()):
+            missing.append(f"{path.relative_to(ROOT)} -> {rel}")
+    assert not missing, "archived checkpoint links that do not resolve:\n" + "\n".join(missing)

@@ -1,11 +1,11 @@
 # SPAN (the paper). Sizes follow the paper / EIPL's SARNN: encoders 3->16->32->k (3x3, valid),
-# k attention points from the task (5 picking, 12 pick-and-place), LSTM 50. Heatmap exp(-d^2 / heatmap_size) with d in image units.
+# k attention points from the task (5 picking, 8 pick-and-place), LSTM 50. Heatmap exp(-d^2 / heatmap_size) with d in image units.
 name: span
 net:
   _target_: spanexp.models.span.SPAN
   joint_dim: ${task.joint_dim}
   image_size: ${task.image_size}
-  k: ${task.attention_points}   # 5 for picking, 12 for pick_place (conf/task/)
+  k: ${task.attention_points}   # 5 for picking, 8 for pick_place (conf/task/)
   hidden: 50
   channels: [16, 32]
   temperature: 1.0e-4     # sharp spatial softmax (the paper's 2D Softmax)

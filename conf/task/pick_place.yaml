@@ -5,9 +5,10 @@ episode_steps: 100
 placement_noise: 0.005
 image_size: 64
 joint_dim: 8
-attention_points: 12      # SPAN's k (the paper leaves it open): 12 here, chosen on development seeds; with 5
-                          # all sat on the block and the hand, with 8 one reached the place sheet
-                          # (dev 12% -> 28% -> 51% for k = 5, 8, 12; results/README.md, sessions 4-5)
+attention_points: 8       # SPAN's k (the paper leaves it open): 8 here, so that a point reaches the place
+                          # sheet; with 5 all sat on the block and the hand (results/README.md, session 4).
+                          # 12 did better in the default scene but lost darker lighting and the changed
+                          # background (dev 51/4/0% against 28/28/31%; results/README.md, session 5)
 positions: [A, B, C, D, E]
 taught: [A, C, E]
 places: [A, B, C, D, E]
