@@ -6,6 +6,10 @@ This copies, per job: result.json (with an `archived` field naming the copies), 
 figures (videos with `--videos`), and each training's `model.ckpt` + `train.json` once.
 
     python -m spanexp.analysis.archive multirun results [--videos]
+    python -m spanexp.analysis.archive multirun/table3 results --as history/table3_old   # a replaced run
+
+Checkpoint links are relative to where each result.json lands, so archive a run straight to
+its final place (`--as`) rather than moving it afterwards.
 """
 from __future__ import annotations
 
@@ -25,8 +29,9 @@ def _copy(src: Path, dst: Path) -> None:
     tmp.replace(dst)
 
 
-def archive_job(path: Path, result: dict, inputs: Path, out: Path, videos: bool = False) -> Path:
-    """One job's files -> out/<sweep>/jobs/<job>/ (+ out/checkpoints/<training>/)."""
+def archive_job(path: Path, result: dict, inputs: Path, out: Path, videos: bool = False,
+                folder: str | None = None) -> Path:
+    """One job's files -> out/<folder or sweep>/jobs/<job>/ (+ out/checkpoints/<training>/)."""
     job = path.parent.resolve().relative_to(inputs.resolve())
     # multirun/<sweep>/<job>/: the directory says which sweep the job belongs to (a cached
     # result may have been evaluated first for another sweep)
@@ -34,7 +39,7 @@ def archive_job(path: Path, result: dict, inputs: Path, out: Path, videos: bool 
         sweep, job = job.parts[0], Path(*job.parts[1:])
     else:
         sweep = result.get("sweep") or "sweep"
-    dest = out / sweep / "jobs" / job
+    dest = out / (folder or sweep) / "jobs" / job
     archived: dict = {"figures": {}}
     if result.get("sweep") != sweep:
         archived["first_evaluated_for"] = result.get("sweep")
@@ -57,7 +62,7 @@ def archive_job(path: Path, result: dict, inputs: Path, out: Path, videos: bool 
     return dest
 
 
-def archive(inputs: Path, out: Path, videos: bool = False) -> list[Path]:
+def archive(inputs: Path, out: Path, videos: bool = False, folder: str | None = None) -> list[Path]:
     """Every job under `inputs` (a job shared by two sweeps is archived under both)."""
     done = []
     for path in sorted(inputs.rglob("result.json")):
@@ -68,7 +73,7 @@ def archive(inputs: Path, out: Path, videos: bool = False) -> list[Path]:
         except (ValueError, OSError) as err:
             print(f"[spanexp] skipped {path}: {err}", file=sys.stderr)
             continue
-        done.append(archive_job(path, result, inputs, out, videos))
+        done.append(archive_job(path, result, inputs, out, videos, folder))
     return done
 
 
@@ -77,11 +82,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("inputs", type=Path, help="a multirun directory (e.g. multirun)")
     parser.add_argument("out", type=Path, help="where to copy them (e.g. results)")
     parser.add_argument("--videos", action="store_true", help="also copy the rollout MP4s")
+    parser.add_argument("--as", dest="folder", help="folder under out instead of the sweep's name "
+                        "(e.g. history/table3_old); checkpoints still go to out/checkpoints")
     args = parser.parse_args(argv)
     if not args.inputs.is_dir():
         print(f"error: {args.inputs} is not a directory; pass the multirun directory of a sweep", file=sys.stderr)
         return 2
-    done = archive(args.inputs, args.out, args.videos)
+    done = archive(args.inputs, args.out, args.videos, args.folder)
     print(f"archived {len(done)} jobs into {args.out}")
     return 0
 
