@@ -132,3 +132,25 @@ def test_augmentation_noises_inputs_only_and_offsets_are_per_sequence():
     assert not torch.allclose((noisy - joints)[:, 0], (noisy - joints)[:, 1])
     with pytest.raises(ValueError, match="joint_offset=-1"):
         Augmentation(joint_offset=-1)
+
+
+def test_wobbled_demos_leave_the_path_come_back_and_still_succeed(compose_cfg):
+    """task.demos.perturbation: the demo's arm wanders off the clean demo's path (same seeds)
+    but grasps and places; without it the dataset key (and so every cached name) is unchanged."""
+    from spanexp.data.collect import record_episode
+    from spanexp.pipeline import specs
+
+    base = ["task=pick_place", "task.demos.positions=[C]", "task.demos.places=[E]", "task.demos.per_position=1"]
+    clean = specs.collect_spec(compose_cfg("collect", base))
+    wobbly = specs.collect_spec(compose_cfg("collect", [*base, "+task.demos.perturbation.std=0.03"]))
+    assert "perturbation" not in clean.key() and wobbly.key()["perturbation"]["std"] == 0.03
+    trial = clean.trials()[0]
+    a, b = record_episode(clean, 0, trial), record_episode(wobbly, 0, trial)
+    assert a.meta["success"] and b.meta["success"] and b.meta["attempt"] == 0
+    lateral = np.abs(a.extras["hand_pos"][:, 1] - b.extras["hand_pos"][:, 1])
+    assert lateral.max() > 0.01                       # it wandered by more than a centimetre...
+    assert np.abs(b.joints[:, 7] - a.joints[:, 7]).max() < 0.05  # ...the gripper did not
+    with pytest.raises(specs.ConfigError, match="std=-0.1 must be >= 0"):
+        specs.collect_spec(compose_cfg("collect", [*base, "+task.demos.perturbation.std=-0.1"]))
+    with pytest.raises(specs.ConfigError, match="fields are std, tau, calm_steps"):
+        specs.collect_spec(compose_cfg("collect", [*base, "+task.demos.perturbation.sigma=1"]))

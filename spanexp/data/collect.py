@@ -19,6 +19,7 @@ from tqdm import tqdm
 from .. import io
 from ..sim import layout
 from ..sim.expert import Expert, ExpertConfig
+from ..sim.perturbation import JointWobble, PerturbationConfig, calm_profile
 from ..sim.situation import Situation
 from ..sim.tasks import TaskSpec, Trial
 from . import dataset as ds
@@ -36,6 +37,7 @@ class CollectSpec:
     per_position: int = 4
     seed: int = 0
     expert: ExpertConfig = field(default_factory=ExpertConfig)
+    perturbation: Optional[PerturbationConfig] = None  # wobble on the demos' commands (None = clean)
 
     def trials(self) -> list[Trial]:
         blocks = layout.resolve_all(self.positions)
@@ -45,8 +47,12 @@ class CollectSpec:
         return [Trial(b, p) for b in blocks for p in places for _ in range(self.per_position)]
 
     def key(self) -> dict[str, Any]:
-        """Everything that determines the bytes of the dataset."""
-        return {"format": ds.FORMAT, **asdict(self)}
+        """Everything that determines the bytes of the dataset. Without a perturbation the key
+        leaves it out, so datasets recorded before the option existed keep their names."""
+        key = {"format": ds.FORMAT, **asdict(self)}
+        if self.perturbation is None:
+            key.pop("perturbation")
+        return key
 
 
 _WORKER: dict[str, Any] = {}
@@ -74,6 +80,10 @@ def record_episode(spec: CollectSpec, index: int, trial: Trial) -> ep.Episode:
         ts = env.reset(trial, int(env_seed))
         expert.reset(env.task.block_xy, env.task.sheet_xy if spec.task.with_sheet else None,
                      np.random.default_rng(int(expert_seed)))
+        wobble, calm = None, None
+        if spec.perturbation is not None and spec.perturbation.std > 0:
+            wobble = JointWobble(spec.perturbation, np.random.default_rng([spec.seed, index, attempt, 1]))
+            calm = calm_profile(expert.near_objects(), spec.perturbation.calm_steps)
         frames, joints, targets, block, hand = [], [], [], [], []
         for step in range(spec.task.episode_steps):
             obs = ts.observation
@@ -84,6 +94,8 @@ def record_episode(spec: CollectSpec, index: int, trial: Trial) -> ep.Episode:
             if step == spec.task.episode_steps - 1:
                 break
             action = expert.act(step)
+            if wobble is not None:
+                action = wobble.apply(action, calm[step])
             targets.append(action.astype(np.float32))
             ts = env.step(action)
         success = env.success()

@@ -5,13 +5,14 @@ object, and a bad value fails here, before any work, naming the field and what i
 """
 from __future__ import annotations
 
-from typing import Any, Mapping
+from typing import Any, Mapping, Optional
 
 from omegaconf import DictConfig, OmegaConf
 
 from ..data.collect import CollectSpec
 from ..sim import layout
 from ..sim.expert import ExpertConfig
+from ..sim.perturbation import PerturbationConfig
 from ..sim.situation import Situation, make_situation
 from ..sim.tasks import TaskSpec
 
@@ -97,7 +98,24 @@ def collect_spec(cfg: DictConfig) -> CollectSpec:
     if not isinstance(seed, int) or isinstance(seed, bool):
         raise ConfigError(f"seed={seed!r} must be an integer")
     return CollectSpec(spec, situation(cfg[demo_situation_key(cfg)]), tuple(blocks), tuple(places), per, int(seed),
-                       expert(cfg.expert))
+                       expert(cfg.expert), perturbation(demos.get("perturbation")))
+
+
+def perturbation(cfg: Optional[Mapping[str, Any]]) -> Optional[PerturbationConfig]:
+    """`task.demos.perturbation`: null / absent / std 0 = clean demos."""
+    if cfg is None:
+        return None
+    cfg = plain(cfg)
+    if not isinstance(cfg, dict):
+        raise ConfigError(f"task.demos.perturbation={cfg!r}: give a mapping with std (rad), tau (steps), calm_steps, or null")
+    try:
+        pc = PerturbationConfig(**cfg)
+    except TypeError as err:
+        raise ConfigError(f"task.demos.perturbation: {err}; fields are "
+                          f"{', '.join(PerturbationConfig.__dataclass_fields__)}") from None
+    except ValueError as err:
+        raise ConfigError(str(err)) from None
+    return pc if pc.std > 0 else None
 
 
 def validate_model(cfg: DictConfig) -> None:

@@ -104,6 +104,13 @@ class Expert:
         self._grip = np.concatenate([grip, np.repeat(grip[-1:], pad)])
         self._q = np.asarray(arm.HOME, dtype=np.float64)
 
+    def near_objects(self, height: float = 0.03) -> np.ndarray:
+        """Per step, whether the planned TCP is within `height` of the grasp / place height:
+        where the hand works at the block or the sheet and must be precise."""
+        if self._pos is None:
+            raise RuntimeError("Expert.near_objects called before Expert.reset")
+        return self._pos[: self.episode_steps, 2] < min(GRASP_Z, PLACE_Z) + height
+
     def act(self, step: int) -> np.ndarray:
         """Joint targets (7 arm + gripper command) for the step after `step`."""
         if self._pos is None:
