@@ -83,6 +83,13 @@ def test_place_stage_probe_reads_the_expert_and_a_model(compose_cfg):
     for r in rows:
         assert r["expert_success"] and r["expert_lift_cm"] > 3 and abs(r["expert_rest_vs_sheet_cm"]) < 2
         assert r["expert_released_at"] is not None and np.isfinite(r["model_lift_cm"])
+    # the handover probe: handed over at the last step, the expert has done the whole task
+    from spanexp.eval.probe import handover_table
+
+    (row,) = handover_table(Path(ckpt), pairs=("AA",), handovers=(0, 99))
+    assert row["pair"] == "AA" and row["h99"] is True and isinstance(row["h0"], bool)
+    with pytest.raises(ValueError, match="block\\+place labels like CE"):
+        handover_table(Path(ckpt), pairs=("A",))
     with pytest.raises(ValueError, match="not trained for pick_place"):
         place_stage_table(Path(stages.train_stage(compose_cfg("run", [*QUICK, "logger=none"]), progress=False)))
 

@@ -16,6 +16,14 @@ own rollout, not a wrong reading of the block.
 For a pick-and-place model it prints, per block/place combination (taught ones by default),
 which stage a closed-loop trial reached: the block's highest lift, where it came to rest
 against the sheet, and when the gripper opened, beside the still expert's trial of the same layout.
+
+`--handover 0 30 45 60` asks where a rollout goes wrong: the still expert drives the arm up to
+step h while the net watches every frame (so its LSTM state is the one it would have on the
+expert's path), then the net drives to the end. If the net succeeds after a late handover and
+fails after an early one, the harm is done by its own drift before that step, not by a wrong
+reading of the scene.
+
+    python -m spanexp.eval.probe <ckpt> --handover 0 30 45 60 [--pairs CC AC EC]
 """
 from __future__ import annotations
 
@@ -105,6 +113,52 @@ def place_stage_table(ckpt: Path, blocks=("A", "C", "E"), places=("A", "C", "E")
     return rows
 
 
+def handover_table(ckpt: Path, pairs=("C", "A", "E"), handovers=(0, 30, 45, 60), seed: int = 1) -> list[dict]:
+    """Per pair ("C" for picking, "CE" = block C to place E) and handover step h: whether the
+    trial succeeds when the still expert drives steps 0..h-1 and the net the rest."""
+    import torch
+
+    from ..models.registry import load_checkpoint
+    from ..policy.model_policy import ModelPolicy
+    from ..sim import layout
+    from ..sim.env import make_env
+    from ..sim.expert import ExpertConfig
+    from ..sim.situation import Situation
+    from ..sim.tasks import TaskSpec, Trial
+    from .expert_policy import ExpertPolicy
+
+    torch.set_num_threads(1)
+    module, meta = load_checkpoint(str(ckpt))
+    name = meta.get("task", {}).get("name", "picking")
+    task = TaskSpec(name, 100, 0.0, int(meta["model"]["net"].get("image_size", 64)))
+    want = 2 if task.with_sheet else 1
+    if any(len(p) != want for p in pairs):
+        raise ValueError(f"pairs {list(pairs)}: a {name} model takes {'block+place labels like CE' if want == 2 else 'block labels like C'}")
+    env = make_env(task, Situation())
+    net = ModelPolicy(module, input_mix=1.0, precision="fp32")
+    expert = ExpertPolicy(env.physics.model.ptr, task.episode_steps)
+    expert.expert.cfg = ExpertConfig(timing_jitter=0.0, offset_jitter=0.0, height_jitter=0.0)
+    rows = []
+    for pair in pairs:
+        trial = Trial(layout.resolve(pair[0]), layout.resolve(pair[1]) if task.with_sheet else None)
+        row = {"pair": pair}
+        for h in handovers:
+            ts = env.reset(trial, seed)
+            ctx = {"block_xy": env.task.block_xy.copy(), "seed": seed,
+                   "sheet_xy": env.task.sheet_xy.copy() if task.with_sheet else None}
+            net.reset(ctx)
+            expert.reset(ctx)
+            for step in range(task.episode_steps - 1):
+                obs = ts.observation
+                mine = net.act(obs["image"], obs["joints"])
+                theirs = expert.act(obs["image"], obs["joints"])
+                ts = env.step(theirs if step < h else mine)
+            row[f"h{h}"] = bool(env.success())
+        rows.append(row)
+    env.close()
+    return rows
+
+
 def _stages(result, sheet_xy: np.ndarray) -> dict:
     """What a pick-and-place trial reached: lift, rest against the sheet, release step."""
     from ..sim import layout
@@ -138,6 +192,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("ckpt", type=Path)
     parser.add_argument("--step", type=int, nargs="+", default=[10, 30, 60])
     parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--handover", type=int, nargs="+", help="steps at which the net takes over from the expert")
+    parser.add_argument("--pairs", nargs="+", help="with --handover: block labels (picking) or block+place (CE)")
     args = parser.parse_args(argv)
     if not args.ckpt.is_file():
         print(f"error: {args.ckpt} is not a file; pass a model.ckpt written by spanexp-train")
@@ -147,6 +203,21 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     from ..models.registry import load_checkpoint
 
+    if args.handover:
+        if not all(0 <= h < 100 for h in args.handover):
+            print(f"error: --handover {args.handover}: steps must lie in [0, 99]")
+            return 2
+        place = load_checkpoint(str(args.ckpt))[1].get("task", {}).get("name") == "pick_place"
+        pairs = args.pairs or (["AA", "AC", "AE", "CA", "CC", "CE", "EA", "EC", "EE"] if place else ["A", "B", "C", "D", "E"])
+        try:
+            rows = handover_table(args.ckpt, tuple(p.upper() for p in pairs), tuple(args.handover), seed=args.seed)
+        except ValueError as err:
+            print(f"error: {err}")
+            return 2
+        print("  ".join(f"{h:>6}" for h in ["pair", *[f"h{h}" for h in args.handover]]))
+        for r in rows:
+            print("  ".join(f"{v:>6}" for v in [r["pair"], *[str(int(r[f'h{h}'])) for h in args.handover]]))
+        return 0
     if load_checkpoint(str(args.ckpt))[1].get("task", {}).get("name") == "pick_place":
         return _print_place(place_stage_table(args.ckpt, seed=args.seed))
     rows = base_joint_table(args.ckpt, steps=tuple(args.step), seed=args.seed)
