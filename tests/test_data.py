@@ -150,6 +150,13 @@ def test_wobbled_demos_leave_the_path_come_back_and_still_succeed(compose_cfg):
     lateral = np.abs(a.extras["hand_pos"][:, 1] - b.extras["hand_pos"][:, 1])
     assert lateral.max() > 0.01                       # it wandered by more than a centimetre...
     assert np.abs(b.joints[:, 7] - a.joints[:, 7]).max() < 0.05  # ...the gripper did not
+    # a shifted grasp point: the block hangs in the hand where the clean demo's does not, and is still placed
+    shifted = specs.collect_spec(compose_cfg("collect", [*base, "+task.demos.perturbation.grasp_offset=[0,0.02,0.012]"]))
+    c = record_episode(shifted, 0, trial)
+    in_hand = lambda e: e.extras["block_pos"][50] - e.extras["hand_pos"][50]  # noqa: E731
+    assert c.meta["success"] and np.abs(in_hand(c) - in_hand(a))[1:].max() > 0.002
+    with pytest.raises(specs.ConfigError, match="grasp_offset=.*at most 0.01 / 0.03 / 0.02"):
+        specs.collect_spec(compose_cfg("collect", [*base, "+task.demos.perturbation.grasp_offset=[0,0.1,0]"]))
     with pytest.raises(specs.ConfigError, match="std=-0.1 must be >= 0"):
         specs.collect_spec(compose_cfg("collect", [*base, "+task.demos.perturbation.std=-0.1"]))
     with pytest.raises(specs.ConfigError, match="fields are std, tau, calm_steps"):

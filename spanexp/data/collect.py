@@ -78,12 +78,15 @@ def record_episode(spec: CollectSpec, index: int, trial: Trial) -> ep.Episode:
         ss = np.random.SeedSequence([spec.seed, index, attempt])
         env_seed, expert_seed = ss.generate_state(2)
         ts = env.reset(trial, int(env_seed))
+        pert = spec.perturbation
+        pert_rng = np.random.default_rng([spec.seed, index, attempt, 1])
+        shift = pert.draw_grasp_shift(pert_rng) if pert is not None else None
         expert.reset(env.task.block_xy, env.task.sheet_xy if spec.task.with_sheet else None,
-                     np.random.default_rng(int(expert_seed)))
+                     np.random.default_rng(int(expert_seed)), grasp_shift=shift)
         wobble, calm = None, None
-        if spec.perturbation is not None and spec.perturbation.std > 0:
-            wobble = JointWobble(spec.perturbation, np.random.default_rng([spec.seed, index, attempt, 1]))
-            calm = calm_profile(expert.near_objects(), spec.perturbation.calm_steps)
+        if pert is not None and pert.std > 0:
+            wobble = JointWobble(pert, pert_rng)
+            calm = calm_profile(expert.near_objects(), pert.calm_steps)
         frames, joints, targets, block, hand = [], [], [], [], []
         for step in range(spec.task.episode_steps):
             obs = ts.observation

@@ -107,7 +107,7 @@ def perturbation(cfg: Optional[Mapping[str, Any]]) -> Optional[PerturbationConfi
         return None
     cfg = plain(cfg)
     if not isinstance(cfg, dict):
-        raise ConfigError(f"task.demos.perturbation={cfg!r}: give a mapping with std (rad), tau (steps), calm_steps, or null")
+        raise ConfigError(f"task.demos.perturbation={cfg!r}: give a mapping with std (rad), tau (steps), calm_steps, grasp_offset (m, x y z), or null")
     try:
         pc = PerturbationConfig(**cfg)
     except TypeError as err:
@@ -115,7 +115,7 @@ def perturbation(cfg: Optional[Mapping[str, Any]]) -> Optional[PerturbationConfi
                           f"{', '.join(PerturbationConfig.__dataclass_fields__)}") from None
     except ValueError as err:
         raise ConfigError(str(err)) from None
-    return pc if pc.std > 0 else None
+    return pc if pc.active else None
 
 
 def validate_model(cfg: DictConfig) -> None:

@@ -53,11 +53,12 @@ class Expert:
         self._grip: Optional[np.ndarray] = None
         self._q = np.asarray(arm.HOME, dtype=np.float64)
 
-    def _phases(self, block_xy: np.ndarray, sheet_xy: Optional[np.ndarray], rng: np.random.Generator) -> list[_Phase]:
+    def _phases(self, block_xy: np.ndarray, sheet_xy: Optional[np.ndarray], rng: np.random.Generator,
+                grasp_shift: np.ndarray) -> list[_Phase]:
         c = self.cfg
         off = rng.uniform(-c.offset_jitter, c.offset_jitter, size=2)
         hz = rng.uniform(-c.height_jitter, c.height_jitter, size=2)
-        grasp = np.array([block_xy[0] + off[0], block_xy[1] + off[1], GRASP_Z])
+        grasp = np.array([block_xy[0] + off[0], block_xy[1] + off[1], GRASP_Z]) + grasp_shift
         above = grasp + [0, 0, 0.10 + hz[0]]
         if sheet_xy is None:
             return [
@@ -68,7 +69,8 @@ class Expert:
                 _Phase(3, grasp, 1.0),
                 _Phase(22, grasp + [0, 0, 0.13 + hz[1]], 1.0),
             ]
-        place = np.array([sheet_xy[0], sheet_xy[1], PLACE_Z])
+        # the block hangs in the hand by the grasp shift: centre the block, not the hand, on the sheet
+        place = np.array([sheet_xy[0], sheet_xy[1], PLACE_Z]) + grasp_shift
         carry = 0.08 + hz[1]
         return [
             _Phase(3, self.home_pos, 0.0),
@@ -83,9 +85,12 @@ class Expert:
             _Phase(8, place + [0, 0, 0.08], 0.0),
         ]
 
-    def reset(self, block_xy: np.ndarray, sheet_xy: Optional[np.ndarray], rng: np.random.Generator) -> None:
-        """Plan the whole demo: TCP targets and gripper commands for every step."""
-        phases = self._phases(np.asarray(block_xy), None if sheet_xy is None else np.asarray(sheet_xy), rng)
+    def reset(self, block_xy: np.ndarray, sheet_xy: Optional[np.ndarray], rng: np.random.Generator,
+              grasp_shift: Optional[np.ndarray] = None) -> None:
+        """Plan the whole demo: TCP targets and gripper commands for every step. `grasp_shift`
+        (m, x y z) moves the grasp point on the block (see sim/perturbation.py)."""
+        shift = np.zeros(3) if grasp_shift is None else np.asarray(grasp_shift, dtype=np.float64)
+        phases = self._phases(np.asarray(block_xy), None if sheet_xy is None else np.asarray(sheet_xy), rng, shift)
         scale = 1.0 + rng.uniform(-self.cfg.timing_jitter, self.cfg.timing_jitter, size=len(phases))
         steps = np.maximum(1, np.round([p.steps * s for p, s in zip(phases, scale)]).astype(int))
         budget = self.episode_steps - 3

@@ -7,6 +7,11 @@ brought back. This adds that wander as an Ornstein-Uhlenbeck offset on the comma
 joints (the gripper is left alone). The offset decays with time constant `tau` steps, so the
 recorded next state after a deviation is part of the way back to the plan: that is what the
 net learns to do from its own drifted states (noise injection into demonstrations, as in DART).
+
+A human also takes the block at a slightly different spot each time, where the scripted
+expert grasps within 3 mm of one point: `grasp_offset` shifts each demo's grasp point on the
+block (and so how the block hangs in the hand while it is carried). A net's own grasps land
+1-2 cm off that point, and from there it had never seen the block carried.
 """
 from __future__ import annotations
 
@@ -26,12 +31,26 @@ class PerturbationConfig:
     std: float = 0.0
     tau: float = 8.0
     calm_steps: int = 6
+    grasp_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)  # half-ranges (m) of a uniform grasp-point shift, x y z
 
     def __post_init__(self) -> None:
         if self.std < 0 or self.tau < 1 or self.calm_steps < 0:
             raise ValueError(
                 f"task.demos.perturbation: std={self.std} must be >= 0 (rad), tau={self.tau} >= 1 (steps) "
                 f"and calm_steps={self.calm_steps} >= 0")
+        g = tuple(float(v) for v in self.grasp_offset) if isinstance(self.grasp_offset, (list, tuple)) else ()
+        if len(g) != 3 or min(g) < 0 or g[0] > 0.01 or g[1] > 0.03 or g[2] > 0.02:
+            raise ValueError(
+                f"task.demos.perturbation.grasp_offset={self.grasp_offset}: give 3 half-ranges (m) for x y z, "
+                "each >= 0 and at most 0.01 / 0.03 / 0.02 (the 32 x 95 x 62 mm block must stay in the hand)")
+        object.__setattr__(self, "grasp_offset", g)
+
+    @property
+    def active(self) -> bool:
+        return self.std > 0 or any(self.grasp_offset)
+
+    def draw_grasp_shift(self, rng: np.random.Generator) -> np.ndarray:
+        return rng.uniform(-1.0, 1.0, 3) * np.asarray(self.grasp_offset)
 
 
 class JointWobble:
