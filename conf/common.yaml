@@ -4,9 +4,9 @@ seed: 0
 sweep_name: null   # set by the sweeps: the tracking group
 hydra:
   run:
-    dir: ${paths.root}/outputs/${hydra:job.name}/${now:%Y-%m-%d}/${now:%H-%M-%S}
+    dir: ${paths.root}/outputs/${hydra:job.name}/${now:%Y-%m-%d}/${now:%H-%M-%S-%f}   # microseconds: two runs started in one second must not share a folder
   sweep:
-    dir: ${paths.root}/multirun/${now:%Y-%m-%d}/${now:%H-%M-%S}
+    dir: ${paths.root}/multirun/${now:%Y-%m-%d}/${now:%H-%M-%S-%f}
     subdir: ${hydra:job.num}
   job:
     chdir: false
