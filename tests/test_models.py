@@ -166,3 +166,20 @@ def test_learned_initial_state_trains_and_round_trips(compose_cfg, synthetic, tm
     torch.testing.assert_close(back.net.recurrent.h0, module.net.recurrent.h0)
     with pytest.raises(ValueError, match="initial_state"):
         build_module(model_cfg(compose_cfg, "span", "model.initial_state=random"))
+
+
+def test_cosine_lr_schedule_falls_to_one_percent_and_bad_name_fails(compose_cfg, synthetic, tmp_path):
+    cfg = model_cfg(compose_cfg, "span", "+model.lr_schedule=cosine", "model.net.k=2", "model.net.hidden=8")
+    module = build_module(cfg)
+    dm = EpisodeDataModule(str(synthetic.root), batch_size=2)
+    dm.setup("fit")
+    module.set_bounds(dm.bounds)
+    trainer = L.Trainer(accelerator="cpu", max_epochs=4, logger=False, enable_progress_bar=False,
+                        enable_checkpointing=False, default_root_dir=str(tmp_path), enable_model_summary=False,
+                        limit_train_batches=1, num_sanity_val_steps=0, limit_val_batches=0)
+    trainer.fit(module, datamodule=dm)
+    lr = trainer.optimizers[0].param_groups[0]["lr"]
+    assert lr == pytest.approx(0.01 * cfg["lr"], rel=1e-6)
+    assert build_module(model_cfg(compose_cfg, "span")).lr_schedule == "constant"  # the default is unchanged
+    with pytest.raises(ValueError, match="lr_schedule"):
+        build_module(model_cfg(compose_cfg, "span", "+model.lr_schedule=step"))

@@ -12,6 +12,9 @@ from .base import SequenceNet
 
 # The loss weight of each term a net may return; `points` is the paper's alpha.
 TERMS = ("image", "joints", "points", "smooth")
+# constant: Adam at model.lr throughout (the paper is silent; EIPL trains so). cosine: lr falls to 1% of
+# model.lr by the last epoch, so late checkpoints differ less from one epoch to the next.
+LR_SCHEDULES = ("constant", "cosine")
 
 
 class SequenceModule(L.LightningModule):
@@ -19,7 +22,7 @@ class SequenceModule(L.LightningModule):
                  joint_weight: float = 1.0, lr: float = 1e-3, alpha_warmup_epochs: int = 0,
                  stage1_fraction: float = 0.5, chunk: int = 0, net_config: Optional[dict] = None,
                  image_size: int = 64, channels_last: bool = True, joint_feedback: float = 0.0,
-                 initial_state: str = "zero"):
+                 initial_state: str = "zero", lr_schedule: str = "constant"):
         super().__init__()
         if alpha < 0:
             raise ValueError(f"model.alpha={alpha}: the point-loss weight must be >= 0")
@@ -30,6 +33,8 @@ class SequenceModule(L.LightningModule):
                              "(0 = teacher forcing, 1 = the net's own joint predictions fed back)")
         if initial_state not in ("zero", "learned"):
             raise ValueError(f"model.initial_state={initial_state!r}: use 'zero' (the paper's LSTM) or 'learned'")
+        if lr_schedule not in LR_SCHEDULES:
+            raise ValueError(f"model.lr_schedule={lr_schedule!r}: use one of {', '.join(LR_SCHEDULES)}")
         if initial_state == "learned":
             net.recurrent.learn_initial_state()
         self.joint_feedback = joint_feedback
@@ -42,11 +47,12 @@ class SequenceModule(L.LightningModule):
         self.weights = {"image": image_weight, "joints": joint_weight, "points": alpha, "smooth": 1.0}
         self.alpha, self.alpha_warmup_epochs = alpha, alpha_warmup_epochs
         self.lr, self.chunk, self.stage1_fraction = lr, chunk, stage1_fraction
+        self.lr_schedule = lr_schedule
         # Plain containers only: checkpoints load with torch.load(weights_only=True).
         self.save_hyperparameters({"name": name, "alpha": alpha, "image_weight": image_weight,
                                    "joint_weight": joint_weight, "lr": lr, "alpha_warmup_epochs": alpha_warmup_epochs,
                                    "stage1_fraction": stage1_fraction, "chunk": chunk, "joint_feedback": joint_feedback,
-                                   "initial_state": initial_state, "net_config": net_config or {}, "image_size": image_size})
+                                   "initial_state": initial_state, "lr_schedule": lr_schedule, "net_config": net_config or {}, "image_size": image_size})
         self.register_buffer("joint_bounds", torch.zeros(2, net.joint_dim))
         self.register_buffer("bounds_set", torch.tensor(False))
         self.augmentation = None
@@ -125,4 +131,9 @@ class SequenceModule(L.LightningModule):
                 self.net.set_stage(stage)
 
     def configure_optimizers(self):
-        return torch.optim.Adam(self.parameters(), lr=self.lr)
+        optimizer = torch.optim.Adam(self.parameters(), lr=self.lr)
+        if self.lr_schedule == "constant":
+            return optimizer
+        epochs = max(1, int(self.trainer.max_epochs or 1))
+        schedule = torch.optim.lr_scheduler.CosineAnnealingLR(optimizer, T_max=epochs, eta_min=0.01 * self.lr)
+        return {"optimizer": optimizer, "lr_scheduler": {"scheduler": schedule, "interval": "epoch"}}
