@@ -161,3 +161,13 @@ def test_wobbled_demos_leave_the_path_come_back_and_still_succeed(compose_cfg):
         specs.collect_spec(compose_cfg("collect", [*base, "+task.demos.perturbation.std=-0.1"]))
     with pytest.raises(specs.ConfigError, match="fields are std, tau, calm_steps"):
         specs.collect_spec(compose_cfg("collect", [*base, "+task.demos.perturbation.sigma=1"]))
+
+
+def test_joint_noise_comes_from_the_task_unless_overridden(compose_cfg):
+    def noise(*overrides):
+        return compose_cfg("train", list(overrides)).augmentation.joint_noise
+
+    assert noise("task=picking") == 0.2          # picking's recipe (and the default with no task field)
+    assert noise("task=pick_place") == 0.3       # conf/task/pick_place.yaml: joint_noise
+    assert noise("task=pick_place", "augmentation.joint_noise=0.2") == 0.2
+    assert noise("task=pick_place", "augmentation=none") == 0.0

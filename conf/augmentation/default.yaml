@@ -6,5 +6,6 @@
 image_noise: 0.02
 brightness: 0.05
 contrast: 0.1
-joint_noise: 0.2      # std on min-max-normalised joints (~0.16 rad on the base joint)
+joint_noise: ${oc.select:task.joint_noise,0.2}   # std on min-max-normalised joints (0.2: ~0.16 rad on the base joint);
+                                                 # a task may set its own (pick_place: 0.3)
 point_noise: 0.0

@@ -9,6 +9,8 @@ attention_points: 8       # SPAN's k (the paper leaves it open): 8 here, so that
                           # sheet; with 5 all sat on the block and the hand (results/README.md, session 4).
                           # 12 did better in the default scene but lost darker lighting and the changed
                           # background (dev 51/4/0% against 28/28/31%; results/README.md, session 5)
+joint_noise: 0.3          # augmentation=default's joint-input noise for this task (picking keeps 0.2): 0.3 did better
+                          # than 0.2 at both development seeds (mean of 8 cells 35.8 against 31.8%; results/README.md, session 7)
 positions: [A, B, C, D, E]
 taught: [A, C, E]
 places: [A, B, C, D, E]
