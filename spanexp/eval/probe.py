@@ -35,6 +35,29 @@ import numpy as np
 OFFSETS = tuple(np.round(np.arange(-0.18, 0.1801, 0.03), 3))
 
 
+def _probe_task(meta: dict, name: str):
+    """The checkpoint's task as the probes run it: 100 steps, no placement noise."""
+    from ..sim.tasks import TaskSpec
+
+    return TaskSpec(name, 100, 0.0, int(meta["model"]["net"].get("image_size", 64)))
+
+
+def _still_expert(env, task):
+    """The scripted expert without timing, offset or height jitter, as a policy."""
+    from ..sim.expert import ExpertConfig
+    from .expert_policy import ExpertPolicy
+
+    expert = ExpertPolicy(env.physics.model.ptr, task.episode_steps)
+    expert.expert.cfg = ExpertConfig(timing_jitter=0.0, offset_jitter=0.0, height_jitter=0.0)
+    return expert
+
+
+def _task_name(ckpt: Path) -> str:
+    from ..models.registry import load_checkpoint
+
+    return load_checkpoint(str(ckpt))[1].get("task", {}).get("name", "picking")
+
+
 def base_joint_table(ckpt: Path, offsets=OFFSETS, steps=(10, 30, 60), seed: int = 1) -> list[dict]:
     """One closed-loop trial of the checkpoint and one expert demo per offset (no placement
     noise, no expert jitter): success, and joint 0 at `steps` in closed loop (`model@s`),
@@ -48,14 +71,14 @@ def base_joint_table(ckpt: Path, offsets=OFFSETS, steps=(10, 30, 60), seed: int 
     from ..sim.env import make_env
     from ..sim.expert import ExpertConfig
     from ..sim.situation import Situation
-    from ..sim.tasks import TaskSpec, Trial
+    from ..sim.tasks import Trial
     from .rollout import run_trial
 
     torch.set_num_threads(1)
     module, meta = load_checkpoint(str(ckpt))
     if meta.get("task", {}).get("name", "picking") != "picking":
         raise ValueError(f"{ckpt} was trained for {meta['task']['name']}; use place_stage_table for it")
-    task = TaskSpec("picking", 100, 0.0, int(meta["model"]["net"].get("image_size", 64)))
+    task = _probe_task(meta, "picking")
     env = make_env(task, Situation())
     policy = ModelPolicy(module, input_mix=1.0, precision="fp32")
     still = ExpertConfig(timing_jitter=0.0, offset_jitter=0.0, height_jitter=0.0)
@@ -85,21 +108,17 @@ def place_stage_table(ckpt: Path, blocks=("A", "C", "E"), places=("A", "C", "E")
     from ..policy.model_policy import ModelPolicy
     from ..sim import layout
     from ..sim.env import make_env
-    from ..sim.expert import ExpertConfig
     from ..sim.situation import Situation
-    from ..sim.tasks import TaskSpec, Trial
-    from .expert_policy import ExpertPolicy
+    from ..sim.tasks import Trial
     from .rollout import run_trial
 
     torch.set_num_threads(1)
     module, meta = load_checkpoint(str(ckpt))
     if meta.get("task", {}).get("name") != "pick_place":
         raise ValueError(f"{ckpt} was not trained for pick_place; use base_joint_table for picking models")
-    task = TaskSpec("pick_place", 100, 0.0, int(meta["model"]["net"].get("image_size", 64)))
+    task = _probe_task(meta, "pick_place")
     env = make_env(task, Situation())
-    policies = {"model": ModelPolicy(module, input_mix=1.0, precision="fp32"),
-                "expert": ExpertPolicy(env.physics.model.ptr, task.episode_steps)}
-    policies["expert"].expert.cfg = ExpertConfig(timing_jitter=0.0, offset_jitter=0.0, height_jitter=0.0)
+    policies = {"model": ModelPolicy(module, input_mix=1.0, precision="fp32"), "expert": _still_expert(env, task)}
     rows = []
     for b in blocks:
         for p in places:
@@ -122,22 +141,19 @@ def handover_table(ckpt: Path, pairs=("C", "A", "E"), handovers=(0, 30, 45, 60),
     from ..policy.model_policy import ModelPolicy
     from ..sim import layout
     from ..sim.env import make_env
-    from ..sim.expert import ExpertConfig
     from ..sim.situation import Situation
-    from ..sim.tasks import TaskSpec, Trial
-    from .expert_policy import ExpertPolicy
+    from ..sim.tasks import Trial
 
     torch.set_num_threads(1)
     module, meta = load_checkpoint(str(ckpt))
     name = meta.get("task", {}).get("name", "picking")
-    task = TaskSpec(name, 100, 0.0, int(meta["model"]["net"].get("image_size", 64)))
+    task = _probe_task(meta, name)
     want = 2 if task.with_sheet else 1
     if any(len(p) != want for p in pairs):
         raise ValueError(f"pairs {list(pairs)}: a {name} model takes {'block+place labels like CE' if want == 2 else 'block labels like C'}")
     env = make_env(task, Situation())
     net = ModelPolicy(module, input_mix=1.0, precision="fp32")
-    expert = ExpertPolicy(env.physics.model.ptr, task.episode_steps)
-    expert.expert.cfg = ExpertConfig(timing_jitter=0.0, offset_jitter=0.0, height_jitter=0.0)
+    expert = _still_expert(env, task)
     rows = []
     for pair in pairs:
         trial = Trial(layout.resolve(pair[0]), layout.resolve(pair[1]) if task.with_sheet else None)
@@ -201,13 +217,11 @@ def main(argv: list[str] | None = None) -> int:
     if not all(0 <= s < 100 for s in args.step):
         print(f"error: --step {args.step}: steps must lie in [0, 99]")
         return 2
-    from ..models.registry import load_checkpoint
-
+    place = _task_name(args.ckpt) == "pick_place"
     if args.handover:
         if not all(0 <= h < 100 for h in args.handover):
             print(f"error: --handover {args.handover}: steps must lie in [0, 99]")
             return 2
-        place = load_checkpoint(str(args.ckpt))[1].get("task", {}).get("name") == "pick_place"
         pairs = args.pairs or (["AA", "AC", "AE", "CA", "CC", "CE", "EA", "EC", "EE"] if place else ["A", "B", "C", "D", "E"])
         try:
             rows = handover_table(args.ckpt, tuple(p.upper() for p in pairs), tuple(args.handover), seed=args.seed)
@@ -218,7 +232,7 @@ def main(argv: list[str] | None = None) -> int:
         for r in rows:
             print("  ".join(f"{v:>6}" for v in [r["pair"], *[str(int(r[f'h{h}'])) for h in args.handover]]))
         return 0
-    if load_checkpoint(str(args.ckpt))[1].get("task", {}).get("name") == "pick_place":
+    if place:
         return _print_place(place_stage_table(args.ckpt, seed=args.seed))
     rows = base_joint_table(args.ckpt, steps=tuple(args.step), seed=args.seed)
     cols = [f"{kind}@{s}" for kind in ("model", "tf", "expert") for s in args.step]
