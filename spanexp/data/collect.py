@@ -80,7 +80,8 @@ def record_episode(spec: CollectSpec, index: int, trial: Trial) -> ep.Episode:
         ts = env.reset(trial, int(env_seed))
         pert = spec.perturbation
         pert_rng = np.random.default_rng([spec.seed, index, attempt, 1])
-        shift = pert.draw_grasp_shift(pert_rng) if pert is not None else None
+        # drawn only when asked for, so a wobble-only demo's stream is the one it had before grasp_offset
+        shift = pert.draw_grasp_shift(pert_rng) if pert is not None and any(pert.grasp_offset) else None
         expert.reset(env.task.block_xy, env.task.sheet_xy if spec.task.with_sheet else None,
                      np.random.default_rng(int(expert_seed)), grasp_shift=shift)
         wobble, calm = None, None
