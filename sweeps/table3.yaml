@@ -2,7 +2,7 @@
 # trials each, reported in the four taught/untaught categories.
 #   spanexp-run -cd sweeps -cn table3
 # Jobs: 4 (1 training on 27 demos, 4 evaluations of 250 trials).
-# Time on 2 cores: ~31 min (session 4: the k=8 training 27 min, measured as a development run; 4 x 250 trials 4 min 1 s in session 7).
+# Time on 2 cores: ~58 min, estimated (the 300-epoch training, not yet timed alone: twice session 4's 150-epoch 27 min; 4 x 250 trials ~4 min).
 defaults:
   - /run
   - /sweep_base

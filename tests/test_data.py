@@ -171,3 +171,14 @@ def test_joint_noise_comes_from_the_task_unless_overridden(compose_cfg):
     assert noise("task=pick_place") == 0.3       # conf/task/pick_place.yaml: joint_noise
     assert noise("task=pick_place", "augmentation.joint_noise=0.2") == 0.2
     assert noise("task=pick_place", "augmentation=none") == 0.0
+
+
+def test_epochs_come_from_the_task_unless_overridden(compose_cfg):
+    def epochs(cfg_name, *overrides):
+        return compose_cfg(cfg_name, list(overrides)).trainer.max_epochs
+
+    assert epochs("train", "task=picking") == 150      # trainer=default's own value
+    assert epochs("train", "task=pick_place") == 300   # conf/task/pick_place.yaml: max_epochs
+    assert epochs("run", "task=pick_place") == 300     # trainer=quick inherits it
+    assert epochs("train", "task=pick_place", "trainer.max_epochs=20") == 20
+    assert epochs("train", "task=pick_place", "trainer=smoke") == 2

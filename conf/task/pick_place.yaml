@@ -11,6 +11,9 @@ attention_points: 8       # SPAN's k (the paper leaves it open): 8 here, so that
                           # background (dev 51/4/0% against 28/28/31%; results/README.md, session 5)
 joint_noise: 0.3          # augmentation=default's joint-input noise for this task (picking keeps 0.2): 0.3 did better
                           # than 0.2 at both development seeds (mean of 8 cells 35.8 against 31.8%; results/README.md, session 7)
+max_epochs: 300           # trainer=default's epochs for this task (picking keeps 150): its 27 demos were still being fitted
+                          # at 150 (training loss falling ~8% per 10 epochs); 300 did better at both development seeds
+                          # (mean of 8 cells 50.5 against 35.8%; results/README.md, session 8)
 positions: [A, B, C, D, E]
 taught: [A, C, E]
 places: [A, B, C, D, E]
