@@ -15,9 +15,7 @@ def make_logger(cfg: DictConfig, save_dir: Path, run_name: str, choices: dict[st
     if kind == "none":
         return False
     if kind == "csv":
-        from lightning.pytorch.loggers import CSVLogger
-
-        return CSVLogger(save_dir=str(save_dir), name="csv", version="")
+        return _resumable_csv_logger(save_dir)
     if kind == "tensorboard":
         from lightning.pytorch.loggers import TensorBoardLogger
 
@@ -32,6 +30,34 @@ def make_logger(cfg: DictConfig, save_dir: Path, run_name: str, choices: dict[st
                            save_dir=str(save_dir), name=run_name, group=group, tags=tags,
                            offline=bool(cfg.logger.get("offline", True)), config=choices)
     raise ValueError(f"logger.kind={kind!r} is unknown: use csv, tensorboard, wandb or none")
+
+
+def _resumable_csv_logger(save_dir: Path):
+    """Lightning's CSV writer deletes an existing metrics.csv, so a training resumed after a kill
+    would lose the rows of every epoch before it. This one keeps them and appends."""
+    import csv
+    import warnings
+
+    from lightning.pytorch.loggers import CSVLogger
+
+    class ResumableCSVLogger(CSVLogger):
+        @property
+        def experiment(self):
+            if self._experiment is None:
+                path = Path(self.log_dir) / "metrics.csv"
+                kept = path.with_name("metrics.kept.csv")  # survives a kill between the two renames
+                if path.is_file():
+                    os.replace(path, kept)
+                with warnings.catch_warnings():  # "previous log files ... will be deleted": not here
+                    warnings.filterwarnings("ignore", message="Experiment logs directory")
+                    writer = CSVLogger.experiment.fget(self)
+                if kept.is_file():
+                    os.replace(kept, path)
+                    with open(path, newline="") as f:
+                        writer.metrics_keys = sorted(next(csv.reader(f), []))  # appends under this header
+            return self._experiment
+
+    return ResumableCSVLogger(save_dir=str(save_dir), name="csv", version="")
 
 
 def finish(logger) -> None:

@@ -73,3 +73,20 @@ def test_truncated_checkpoint_is_reported_with_path(tmp_path):
     bad = subprocess.run([sys.executable, "-m", "spanexp.eval", f"paths.root={tmp_path}", f"ckpt_path={ckpt}",
                           *BASE], cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
     assert bad.returncode == 2 and str(ckpt) in bad.stderr and "spanexp-train" in bad.stderr
+
+
+def test_resumed_training_keeps_the_csv_rows_logged_before_the_kill(tmp_path):
+    from omegaconf import OmegaConf
+
+    from spanexp.pipeline import tracking
+
+    cfg = OmegaConf.create({"logger": {"kind": "csv"}})
+    first = tracking.make_logger(cfg, tmp_path, "run", {})
+    first.log_metrics({"train/loss": 0.5}, step=0)
+    first.save()
+    again = tracking.make_logger(cfg, tmp_path, "run", {})  # what a re-run after a kill builds
+    again.log_metrics({"train/loss": 0.4, "select/success": 0.25}, step=7)  # with a key the file lacks
+    again.save()
+    rows = (tmp_path / "csv" / "metrics.csv").read_text().splitlines()
+    assert rows[0].split(",") == ["select/success", "step", "train/loss"]
+    assert rows[1:] == [",0,0.5", "0.25,7,0.4"]
