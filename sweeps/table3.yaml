@@ -2,7 +2,7 @@
 # trials each, reported in the four taught/untaught categories.
 #   spanexp-run -cd sweeps -cn table3
 # Jobs: 4 (1 training on 27 demos, 4 evaluations of 250 trials).
-# Time on 2 cores: ~58 min, estimated (the 300-epoch training, not yet timed alone: twice session 4's 150-epoch 27 min; 4 x 250 trials ~4 min).
+# Time on 2 cores: ~42 min (seed=2 in session 8: 42 min 14 s, the 300-epoch training 38 min 58 s alone).
 defaults:
   - /run
   - /sweep_base
