@@ -182,3 +182,18 @@ def test_epochs_come_from_the_task_unless_overridden(compose_cfg):
     assert epochs("run", "task=pick_place") == 300     # trainer=quick inherits it
     assert epochs("train", "task=pick_place", "trainer.max_epochs=20") == 20
     assert epochs("train", "task=pick_place", "trainer=smoke") == 2
+
+
+def test_picking_demos_wander_by_default_and_std_0_gives_the_clean_key(compose_cfg):
+    """conf/task/picking.yaml wobbles its demos (session 9); pick_place keeps clean demos, and
+    `task.demos.perturbation.std=0` is the clean dataset with its old cache key."""
+    from spanexp.pipeline import specs
+
+    def key(*overrides):
+        return specs.collect_spec(compose_cfg("collect", list(overrides))).key()
+
+    assert key("task=picking")["perturbation"]["std"] == 0.03
+    assert "perturbation" not in key("task=pick_place")
+    clean = key("task=picking", "task.demos.perturbation.std=0")
+    assert "perturbation" not in clean and clean != key("task=picking")
+    assert clean == key("task=picking", "task.demos.perturbation=null")

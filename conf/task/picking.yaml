@@ -14,3 +14,7 @@ demos:
   places: []
   per_position: 4
   placement_noise: 0.02     # block (and sheet) scatter of the demos, m (our choice: a hand-placed block varies; null = placement_noise)
+  perturbation:             # teleoperation-like wander of the demo hand (sim/perturbation.py; our choice: the paper's
+    std: 0.03               # joystick demos are not clean paths). 0.03 rad raised untaught success at all three
+    tau: 8                  # development seeds (B+D 45/60 against 30/60; results/README.md, session 9);
+    calm_steps: 6           # task.demos.perturbation.std=0 gives the clean demos (and their cache keys) back
