@@ -126,6 +126,18 @@ def test_alpha_sweep_jobs_do_not_pool_into_the_paper_tables(tmp_path):
     assert alpha.loc[0.0, "untaught_%"] == 0.0 and alpha.loc[1.0, "untaught_%"] == 100.0
 
 
+def test_aggregate_writes_only_the_tables_asked_for(tmp_path):
+    _fixture_results(tmp_path / "jobs")
+    summary = agg.aggregate([str(tmp_path / "jobs")], tmp_path / "out", figures=False, tables=["table1"])
+    assert set(summary["tables"]) == {"table1"}
+    assert sorted(p.name for p in (tmp_path / "out" / "tables").iterdir()) == ["table1.csv", "table1.md"]
+    assert {"table1", "alpha", "genmap"} <= set(agg.aggregate([str(tmp_path / "jobs")], tmp_path / "all",
+                                                              figures=False)["tables"])
+    with pytest.raises(ValueError, match="unknown table kind.*'tabel2'.*choose from"):
+        agg.aggregate([str(tmp_path / "jobs")], tmp_path / "bad", tables=["tabel2"])
+    assert not (tmp_path / "bad").exists()
+
+
 def test_place_grid_shows_each_block_place_combination(tmp_path):
     trials = [{"block_position": b, "place_position": q, "taught": b in "ACE", "place_taught": q in "ACE",
                "success": b == q, "seed": i} for i, (b, q) in enumerate([("A", "A"), ("A", "E"), ("B", "A")] * 2)]

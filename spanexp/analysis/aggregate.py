@@ -170,11 +170,27 @@ def genmap_table(df: pd.DataFrame) -> pd.DataFrame:
     return g.rename(columns={"sum": "k", "count": "n", "block_offset": "offset_cm"})
 
 
-def write_tables(df: pd.DataFrame, out: Path) -> dict[str, Path]:
+TABLES = {"table1": table1, "table2": table2, "table3": table3, "alpha": alpha_table, "genmap": genmap_table}
+
+
+def table_names(names: Optional[Iterable[str]]) -> list[str]:
+    """`tables=`: None or "all" = every kind the results fill; else a subset of TABLES, so that
+    aggregating one sweep (e.g. Table II's jobs, which also fill a Table I row and an alpha row)
+    writes only that sweep's table."""
+    if names is None or names == "all":
+        return list(TABLES)
+    names = [names] if isinstance(names, str) else list(names)
+    unknown = [n for n in names if n not in TABLES]
+    if unknown or not names:
+        raise ValueError(f"tables={names}: unknown table kind(s) {unknown}; choose from {list(TABLES)} or 'all'")
+    return names
+
+
+def write_tables(df: pd.DataFrame, out: Path, names: Optional[Iterable[str]] = None) -> dict[str, Path]:
     out.mkdir(parents=True, exist_ok=True)
     written = {}
-    for name, fn in (("table1", table1), ("table2", table2), ("table3", table3), ("alpha", alpha_table),
-                     ("genmap", genmap_table)):
+    for name in table_names(names):
+        fn = TABLES[name]
         t = fn(df) if not df.empty else pd.DataFrame()
         if t.empty:
             continue
@@ -264,11 +280,12 @@ def _save(fig, path: Path) -> Path:
     return path
 
 
-def aggregate(roots: list[str], out: Path, figures: bool = True) -> dict:
+def aggregate(roots: list[str], out: Path, figures: bool = True, tables: Optional[Iterable[str]] = None) -> dict:
+    names = table_names(tables)  # a bad name fails before anything is read or written
     results, bad = find_results(roots)
     for path, why in bad:
         print(f"[spanexp-aggregate] skipped {path}: {why}", file=sys.stderr)
     df = trials_frame(results)
-    tables = write_tables(df, out / "tables")
+    written = write_tables(df, out / "tables", names)
     figs = write_figures(df, out / "figures") if figures and not df.empty else {}
-    return {"results": len(results), "skipped": bad, "tables": tables, "figures": figs}
+    return {"results": len(results), "skipped": bad, "tables": written, "figures": figs}
