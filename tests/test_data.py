@@ -197,3 +197,6 @@ def test_picking_demos_wander_by_default_and_std_0_gives_the_clean_key(compose_c
     clean = key("task=picking", "task.demos.perturbation.std=0")
     assert "perturbation" not in clean and clean != key("task=picking")
     assert clean == key("task=picking", "task.demos.perturbation=null")
+    same = key("task=pick_place", "+task.demos.perturbation.std=0.03")  # tau, calm_steps: the defaults
+    assert same == key("task=pick_place", "+task.demos.perturbation={std:0.03,tau:8.0,calm_steps:6}")
+    assert same == key("task=pick_place", "+task.demos.perturbation={std:0.03,tau:8,calm_steps:6}")

@@ -44,6 +44,12 @@ class PerturbationConfig:
                 f"task.demos.perturbation.grasp_offset={self.grasp_offset}: give 3 half-ranges (m) for x y z, "
                 "each >= 0 and at most 0.01 / 0.03 / 0.02 (the 32 x 95 x 62 mm block must stay in the hand)")
         object.__setattr__(self, "grasp_offset", g)
+        # 8 from YAML and 8.0 from the default or the command line are one wander: one dataset key
+        tau = float(self.tau)
+        object.__setattr__(self, "tau", int(tau) if tau.is_integer() else tau)
+        if float(self.calm_steps) != int(self.calm_steps):
+            raise ValueError(f"task.demos.perturbation.calm_steps={self.calm_steps}: give a whole number of steps")
+        object.__setattr__(self, "calm_steps", int(self.calm_steps))
 
     @property
     def active(self) -> bool:
