@@ -138,6 +138,28 @@ def test_aggregate_writes_only_the_tables_asked_for(tmp_path):
     assert not (tmp_path / "bad").exists()
 
 
+def test_archive_keeps_both_trainings_of_one_config(tmp_path):
+    """A second training of the same key (another draw) must not overwrite the committed
+    checkpoint that earlier results name."""
+    from spanexp.analysis.archive import archive
+
+    links = []
+    for run, weights in (("first", b"weights-1"), ("second", b"weights-2")):
+        train = tmp_path / run / "train" / "span-picking-0123456789"
+        train.mkdir(parents=True)
+        (train / "model.ckpt").write_bytes(weights)
+        (train / "train.json").write_text("{}")
+        job = tmp_path / run / "multirun" / "table1" / "model=span"
+        job.mkdir(parents=True)
+        (job / "result.json").write_text(json.dumps({"sweep": "table1", "trials": [], "figures": {},
+                                                     "checkpoint": str(train / "model.ckpt")}))
+        dest = archive(tmp_path / run / "multirun", tmp_path / "results", folder=f"{run}_run")[0]
+        links.append((dest / json.loads((dest / "result.json").read_text())["archived"]["checkpoint"]).resolve())
+    assert [p.read_bytes() for p in links] == [b"weights-1", b"weights-2"]
+    assert links[0].parent.name == "span-picking-0123456789" and links[1].parent.name.startswith(links[0].parent.name + "-")
+    assert links[1].with_name("train.json").is_file()
+
+
 def test_place_grid_shows_each_block_place_combination(tmp_path):
     trials = [{"block_position": b, "place_position": q, "taught": b in "ACE", "place_taught": q in "ACE",
                "success": b == q, "seed": i} for i, (b, q) in enumerate([("A", "A"), ("A", "E"), ("B", "A")] * 2)]

@@ -29,6 +29,22 @@ def _copy(src: Path, dst: Path) -> None:
     tmp.replace(dst)
 
 
+def checkpoint_dir(ckpt: Path, checkpoints: Path) -> Path:
+    """Where a training's checkpoint goes: its cache folder's name, or, where that name already
+    holds other weights (the same config trained again: another thread count, a resume), that
+    name plus the new weights' hash, so that no committed result loses the checkpoint it names."""
+    name = ckpt.parent.name
+    target = checkpoints / name
+    if (target / "model.ckpt").is_file():
+        digest = io.sha256_file(ckpt)
+        if io.sha256_file(target / "model.ckpt") != digest:
+            target = checkpoints / f"{name}-{digest[:8]}"
+            if not (target / "model.ckpt").is_file():
+                print(f"[spanexp] {checkpoints / name} holds another training of the same config; "
+                      f"this one goes to {target}", file=sys.stderr)
+    return target
+
+
 def archive_job(path: Path, result: dict, inputs: Path, out: Path, videos: bool = False,
                 folder: str | None = None) -> Path:
     """One job's files -> out/<folder or sweep>/jobs/<job>/ (+ out/checkpoints/<training>/)."""
@@ -52,8 +68,8 @@ def archive_job(path: Path, result: dict, inputs: Path, out: Path, videos: bool 
             archived["figures"][name] = src.name
     ckpt = Path(result["checkpoint"]) if result.get("checkpoint") else None
     if ckpt is not None and ckpt.is_file():
-        train_dir = out / "checkpoints" / ckpt.parent.name
-        if not (train_dir / "model.ckpt").is_file() or io.sha256_file(train_dir / "model.ckpt") != io.sha256_file(ckpt):
+        train_dir = checkpoint_dir(ckpt, out / "checkpoints")
+        if not (train_dir / "model.ckpt").is_file():
             _copy(ckpt, train_dir / "model.ckpt")
             if (ckpt.parent / "train.json").is_file():
                 _copy(ckpt.parent / "train.json", train_dir / "train.json")
