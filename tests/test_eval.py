@@ -90,6 +90,12 @@ def test_place_stage_probe_reads_the_expert_and_a_model(compose_cfg):
     assert row["pair"] == "AA" and row["h99"] is True and isinstance(row["h0"], bool)
     with pytest.raises(ValueError, match="block\\+place labels like CE"):
         handover_table(Path(ckpt), pairs=("A",))
+    from spanexp.eval.probe import load_situation
+
+    (dark,) = place_stage_table(Path(ckpt), blocks=("A",), places=("A",), situation=load_situation("dark"))
+    assert dark["expert_success"]  # the scene changes, the expert's plan does not
+    with pytest.raises(ValueError, match="choose from .*'obstacles'"):
+        load_situation("foggy")
     with pytest.raises(ValueError, match="not trained for pick_place"):
         place_stage_table(Path(stages.train_stage(compose_cfg("run", [*QUICK, "logger=none"]), progress=False)))
 

@@ -24,6 +24,9 @@ fails after an early one, the harm is done by its own drift before that step, no
 reading of the scene.
 
     python -m spanexp.eval.probe <ckpt> --handover 0 30 45 60 [--pairs CC AC EC]
+
+Every form takes `--situation dark|background|obstacles` (conf/situation/), to ask the same
+questions in a changed scene.
 """
 from __future__ import annotations
 
@@ -58,7 +61,22 @@ def _task_name(ckpt: Path) -> str:
     return load_checkpoint(str(ckpt))[1].get("task", {}).get("name", "picking")
 
 
-def base_joint_table(ckpt: Path, offsets=OFFSETS, steps=(10, 30, 60), seed: int = 1) -> list[dict]:
+def load_situation(name: str):
+    """`--situation dark`: the scene of `conf/situation/<name>.yaml` (the demos' expert is unchanged)."""
+    from omegaconf import OmegaConf
+
+    from ..cli.common import CONFIG_PATH
+    from ..pipeline import specs
+
+    folder = Path(CONFIG_PATH) / "situation"
+    path = folder / f"{name}.yaml"
+    if not path.is_file():
+        known = sorted(p.stem for p in folder.glob("*.yaml"))
+        raise ValueError(f"--situation {name}: no conf/situation/{name}.yaml; choose from {known}")
+    return specs.situation(OmegaConf.load(path))
+
+
+def base_joint_table(ckpt: Path, offsets=OFFSETS, steps=(10, 30, 60), seed: int = 1, situation=None) -> list[dict]:
     """One closed-loop trial of the checkpoint and one expert demo per offset (no placement
     noise, no expert jitter): success, and joint 0 at `steps` in closed loop (`model@s`),
     teacher-forced on the demo (`tf@s`) and in the demo (`expert@s`)."""
@@ -79,10 +97,10 @@ def base_joint_table(ckpt: Path, offsets=OFFSETS, steps=(10, 30, 60), seed: int 
     if meta.get("task", {}).get("name", "picking") != "picking":
         raise ValueError(f"{ckpt} was trained for {meta['task']['name']}; use place_stage_table for it")
     task = _probe_task(meta, "picking")
-    env = make_env(task, Situation())
+    env = make_env(task, situation or Situation())
     policy = ModelPolicy(module, input_mix=1.0, precision="fp32")
     still = ExpertConfig(timing_jitter=0.0, offset_jitter=0.0, height_jitter=0.0)
-    demo_spec = CollectSpec(task, Situation(), expert=still)
+    demo_spec = CollectSpec(task, situation or Situation(), expert=still)
     rows = []
     for off in offsets:
         trial = Trial(layout.resolve(float(off)))
@@ -97,7 +115,8 @@ def base_joint_table(ckpt: Path, offsets=OFFSETS, steps=(10, 30, 60), seed: int 
     return rows
 
 
-def place_stage_table(ckpt: Path, blocks=("A", "C", "E"), places=("A", "C", "E"), seed: int = 1) -> list[dict]:
+def place_stage_table(ckpt: Path, blocks=("A", "C", "E"), places=("A", "C", "E"), seed: int = 1,
+                      situation=None) -> list[dict]:
     """One closed-loop trial of a pick-and-place checkpoint per block/place pair (no placement
     noise), and the still expert's trial of the same layout: how high the block rose (cm), how
     far it rests from the sheet's centre along the A..E line (cm), and the step the gripper
@@ -117,7 +136,7 @@ def place_stage_table(ckpt: Path, blocks=("A", "C", "E"), places=("A", "C", "E")
     if meta.get("task", {}).get("name") != "pick_place":
         raise ValueError(f"{ckpt} was not trained for pick_place; use base_joint_table for picking models")
     task = _probe_task(meta, "pick_place")
-    env = make_env(task, Situation())
+    env = make_env(task, situation or Situation())
     policies = {"model": ModelPolicy(module, input_mix=1.0, precision="fp32"), "expert": _still_expert(env, task)}
     rows = []
     for b in blocks:
@@ -132,7 +151,8 @@ def place_stage_table(ckpt: Path, blocks=("A", "C", "E"), places=("A", "C", "E")
     return rows
 
 
-def handover_table(ckpt: Path, pairs=("C", "A", "E"), handovers=(0, 30, 45, 60), seed: int = 1) -> list[dict]:
+def handover_table(ckpt: Path, pairs=("C", "A", "E"), handovers=(0, 30, 45, 60), seed: int = 1,
+                   situation=None) -> list[dict]:
     """Per pair ("C" for picking, "CE" = block C to place E) and handover step h: whether the
     trial succeeds when the still expert drives steps 0..h-1 and the net the rest."""
     import torch
@@ -151,7 +171,7 @@ def handover_table(ckpt: Path, pairs=("C", "A", "E"), handovers=(0, 30, 45, 60),
     want = 2 if task.with_sheet else 1
     if any(len(p) != want for p in pairs):
         raise ValueError(f"pairs {list(pairs)}: a {name} model takes {'block+place labels like CE' if want == 2 else 'block labels like C'}")
-    env = make_env(task, Situation())
+    env = make_env(task, situation or Situation())
     net = ModelPolicy(module, input_mix=1.0, precision="fp32")
     expert = _still_expert(env, task)
     rows = []
@@ -210,7 +230,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--handover", type=int, nargs="+", help="steps at which the net takes over from the expert")
     parser.add_argument("--pairs", nargs="+", help="with --handover: block labels (picking) or block+place (CE)")
+    parser.add_argument("--situation", default="default", help="a conf/situation name: dark, background, obstacles")
     args = parser.parse_args(argv)
+    try:
+        scene = load_situation(args.situation)
+    except ValueError as err:
+        print(f"error: {err}")
+        return 2
     if not args.ckpt.is_file():
         print(f"error: {args.ckpt} is not a file; pass a model.ckpt written by spanexp-train")
         return 2
@@ -224,7 +250,8 @@ def main(argv: list[str] | None = None) -> int:
             return 2
         pairs = args.pairs or (["AA", "AC", "AE", "CA", "CC", "CE", "EA", "EC", "EE"] if place else ["A", "B", "C", "D", "E"])
         try:
-            rows = handover_table(args.ckpt, tuple(p.upper() for p in pairs), tuple(args.handover), seed=args.seed)
+            rows = handover_table(args.ckpt, tuple(p.upper() for p in pairs), tuple(args.handover), seed=args.seed,
+                                  situation=scene)
         except ValueError as err:
             print(f"error: {err}")
             return 2
@@ -233,8 +260,8 @@ def main(argv: list[str] | None = None) -> int:
             print("  ".join(f"{v:>6}" for v in [r["pair"], *[str(int(r[f'h{h}'])) for h in args.handover]]))
         return 0
     if place:
-        return _print_place(place_stage_table(args.ckpt, seed=args.seed))
-    rows = base_joint_table(args.ckpt, steps=tuple(args.step), seed=args.seed)
+        return _print_place(place_stage_table(args.ckpt, seed=args.seed, situation=scene))
+    rows = base_joint_table(args.ckpt, steps=tuple(args.step), seed=args.seed, situation=scene)
     cols = [f"{kind}@{s}" for kind in ("model", "tf", "expert") for s in args.step]
     head = ["offset_m", "success"] + cols
     print("  ".join(f"{h:>10}" for h in head))
