@@ -16,9 +16,7 @@ def run(cfg: DictConfig) -> dict:
     missing = [p for p in inputs if not Path(p).exists()]
     if missing:
         raise FileNotFoundError(f"inputs {missing} do not exist: point inputs=[...] at sweep directories")
-    tables = cfg.get("tables", "all")
-    tables = tables if isinstance(tables, str) else [str(t) for t in tables]
-    summary = aggregate(inputs, Path(cfg.out), figures=bool(cfg.figures), tables=tables)
+    summary = aggregate(inputs, Path(cfg.out), figures=bool(cfg.figures), tables=cfg.get("tables", "all"))
     print(f"{summary['results']} results read, {len(summary['skipped'])} skipped")
     for name, path in summary["tables"].items():
         print(f"\n## {name}  ({path})\n{Path(path).read_text()}")

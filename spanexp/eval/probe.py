@@ -97,10 +97,11 @@ def base_joint_table(ckpt: Path, offsets=OFFSETS, steps=(10, 30, 60), seed: int 
     if meta.get("task", {}).get("name", "picking") != "picking":
         raise ValueError(f"{ckpt} was trained for {meta['task']['name']}; use place_stage_table for it")
     task = _probe_task(meta, "picking")
-    env = make_env(task, situation or Situation())
+    situation = situation or Situation()
+    env = make_env(task, situation)
     policy = ModelPolicy(module, input_mix=1.0, precision="fp32")
     still = ExpertConfig(timing_jitter=0.0, offset_jitter=0.0, height_jitter=0.0)
-    demo_spec = CollectSpec(task, situation or Situation(), expert=still)
+    demo_spec = CollectSpec(task, situation, expert=still)
     rows = []
     for off in offsets:
         trial = Trial(layout.resolve(float(off)))
