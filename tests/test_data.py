@@ -200,3 +200,23 @@ def test_picking_demos_wander_by_default_and_std_0_gives_the_clean_key(compose_c
     same = key("task=pick_place", "+task.demos.perturbation.std=0.03")  # tau, calm_steps: the defaults
     assert same == key("task=pick_place", "+task.demos.perturbation={std:0.03,tau:8.0,calm_steps:6}")
     assert same == key("task=pick_place", "+task.demos.perturbation={std:0.03,tau:8,calm_steps:6}")
+
+
+def test_colour_jitter_turns_hue_about_grey_and_keeps_grey():
+    import torch
+
+    from spanexp.data.datamodule import Augmentation, colour_matrix
+
+    red, green, grey = torch.tensor([1.0, 0, 0]), torch.tensor([0, 1.0, 0]), torch.tensor([0.4, 0.4, 0.4])
+    third = colour_matrix(torch.tensor([1 / 3]), torch.tensor([1.0]))[0]
+    assert torch.allclose(third @ red, green, atol=1e-6)          # a third of a turn: red -> green
+    assert torch.allclose(third @ grey, grey, atol=1e-6)          # grey has no hue
+    flat = colour_matrix(torch.tensor([0.1]), torch.tensor([0.0]))[0]
+    assert torch.allclose(flat @ red, torch.full((3,), 1 / 3), atol=1e-6)  # saturation 0: grey of the same mean
+    torch.manual_seed(0)
+    images = 0.4 + 0.2 * torch.rand(2, 3, 3, 4, 4)  # no pixel reaches the clamp at 0 or 1
+    out, _ = Augmentation(hue=0.1, saturation=0.3).apply(images, torch.zeros(2, 3, 1))
+    assert torch.allclose(out.mean(dim=2), images.mean(dim=2), atol=1e-5)  # a pixel's grey level is kept
+    assert not torch.allclose(out[0] - images[0], out[1] - images[1])  # one colour map per sequence
+    with pytest.raises(ValueError, match="hue=2"):
+        Augmentation(hue=2)

@@ -26,14 +26,18 @@ class Augmentation:
     joint_noise: float = 0.0      # std of Gaussian noise on normalised joints
     point_noise: float = 0.0      # std of Gaussian noise on the attention points the LSTM reads ([0, 1] units)
     joint_offset: float = 0.0     # std of one Gaussian offset per sequence and joint, on normalised joints
+    hue: float = 0.0              # per-sequence hue turn about the grey axis, U(-h, h) of a full turn (0.5 = 180 deg)
+    saturation: float = 0.0       # per-sequence saturation scale, U(1 - s, 1 + s)
 
     def __post_init__(self):
-        for name in ("image_noise", "brightness", "contrast", "joint_noise", "point_noise", "joint_offset"):
+        for name in ("image_noise", "brightness", "contrast", "joint_noise", "point_noise", "joint_offset", "hue",
+                     "saturation"):
             if not 0.0 <= getattr(self, name) <= 1.0:
                 raise ValueError(f"augmentation.{name}={getattr(self, name)} must lie in [0, 1]")
 
     def active(self) -> bool:
-        return any((self.image_noise, self.brightness, self.contrast, self.joint_noise, self.joint_offset))
+        return any((self.image_noise, self.brightness, self.contrast, self.joint_noise, self.joint_offset, self.hue,
+                    self.saturation))
 
     def apply(self, images: torch.Tensor, joints: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """images [B, T, 3, H, W] float, joints [B, T, D]; returns noisy copies."""
@@ -41,6 +45,8 @@ class Augmentation:
             return images, joints
         b = images.shape[0]
         shape = (b, 1, 1, 1, 1)
+        if self.hue or self.saturation:
+            images = torch.einsum("bij,btjhw->btihw", colour_matrices(b, self.hue, self.saturation, images.device), images)
         if self.contrast:
             mean = images.mean(dim=(1, 2, 3, 4), keepdim=True)
             scale = 1 + (torch.rand(shape, device=images.device) * 2 - 1) * self.contrast
@@ -56,6 +62,31 @@ class Augmentation:
             # the whole sequence does not, so only the image can tell where the arm really is
             joints = joints + torch.randn(b, 1, joints.shape[-1], device=joints.device) * self.joint_offset
         return images.clamp(0, 1), joints
+
+
+def colour_matrices(n: int, hue: float, saturation: float, device=None) -> torch.Tensor:
+    """[n, 3, 3] RGB maps that turn the hue about the grey axis by U(-hue, hue) of a full turn and
+    scale the saturation by U(1 - s, 1 + s); grey pixels stay as they are.
+
+    Why: a block's features are read from 3x3 neighbourhoods that include the table around it, so
+    a net that has seen one table colour reads the block elsewhere on another (results/README.md,
+    session 11). Turning the hue of the whole frame changes the colour in which block and table
+    differ without telling the net what the table is.
+    """
+    turns = (torch.rand(n, device=device) * 2 - 1) * hue
+    return colour_matrix(turns, 1 + (torch.rand(n, device=device) * 2 - 1) * saturation)
+
+
+def colour_matrix(turns: torch.Tensor, scale: torch.Tensor) -> torch.Tensor:
+    """[n, 3, 3]: a hue turn of `turns` [n] (1 = 360 deg, red -> green -> blue) about the grey
+    axis, with the colour away from grey scaled by `scale` [n] (0 = grey)."""
+    device = turns.device
+    grey = torch.full((3, 3), 1 / 3, device=device)
+    c = 3 ** -0.5
+    cross = torch.tensor([[0.0, -c, c], [c, 0.0, -c], [-c, c, 0.0]], device=device)
+    theta = (turns * 2 * torch.pi)[:, None, None]
+    chroma = torch.cos(theta) * (torch.eye(3, device=device) - grey) + torch.sin(theta) * cross
+    return grey + scale[:, None, None] * chroma
 
 
 def fit_bounds(joints: np.ndarray, margin: float = 0.05, min_range: float = 1e-3) -> np.ndarray:
