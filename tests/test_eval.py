@@ -94,6 +94,14 @@ def test_place_stage_probe_reads_the_expert_and_a_model(compose_cfg):
 
     (dark,) = place_stage_table(Path(ckpt), blocks=("A",), places=("A",), situation=load_situation("dark"))
     assert dark["expert_success"]  # the scene changes, the expert's plan does not
+    from spanexp.eval.probe import point_shift_table
+    from spanexp.sim.situation import Situation
+
+    (same,) = point_shift_table(Path(ckpt), Situation(), pairs=("AA",), until=5)
+    (green,) = point_shift_table(Path(ckpt), load_situation("background"), pairs=("AA",), until=5)
+    k = cfg.model.net.k
+    assert same["default_xy"].shape == (k, 2) and np.allclose(same["shift_xy"], 0)  # same scene: nothing moves
+    assert np.allclose(green["default_xy"], same["default_xy"]) and np.all(np.isfinite(green["shift_xy"]))
     with pytest.raises(ValueError, match="choose from .*'obstacles'"):
         load_situation("foggy")
     with pytest.raises(ValueError, match="not trained for pick_place"):

@@ -27,6 +27,14 @@ reading of the scene.
 
 Every form takes `--situation dark|background|obstacles` (conf/situation/), to ask the same
 questions in a changed scene.
+
+`--point-shift 45 --situation background` asks whether a changed scene moves what the net
+reads: the still expert's demo of each pair is rendered in the default scene and in the
+situation (the arm moves the same in both), the net's encoder reads both, and it prints each
+attention point's mean shift in x and y (pixels of the 64 x 64 frame) over steps 0..44. A
+point on the block that moves in x reads the block at another place along the A..E line.
+
+    python -m spanexp.eval.probe <ckpt> --point-shift 45 --situation background [--pairs AA CC]
 """
 from __future__ import annotations
 
@@ -169,9 +177,7 @@ def handover_table(ckpt: Path, pairs=("C", "A", "E"), handovers=(0, 30, 45, 60),
     module, meta = load_checkpoint(str(ckpt))
     name = meta.get("task", {}).get("name", "picking")
     task = _probe_task(meta, name)
-    want = 2 if task.with_sheet else 1
-    if any(len(p) != want for p in pairs):
-        raise ValueError(f"pairs {list(pairs)}: a {name} model takes {'block+place labels like CE' if want == 2 else 'block labels like C'}")
+    _check_pairs(pairs, task, name)
     env = make_env(task, situation or Situation())
     net = ModelPolicy(module, input_mix=1.0, precision="fp32")
     expert = _still_expert(env, task)
@@ -194,6 +200,47 @@ def handover_table(ckpt: Path, pairs=("C", "A", "E"), handovers=(0, 30, 45, 60),
         rows.append(row)
     env.close()
     return rows
+
+
+def point_shift_table(ckpt: Path, situation, pairs=("A", "C", "E"), until: int = 45, seed: int = 0) -> list[dict]:
+    """Per pair: the encoder's attention points on the still expert's demo in the default scene
+    (`default_xy`, mean over steps 0..until-1, px) and their mean shift in `situation`
+    (`shift_xy`, px; same arm motion in both scenes)."""
+    import torch
+
+    from ..data.collect import CollectSpec, record_episode
+    from ..data.datamodule import normalize, to_model_images
+    from ..models.registry import load_checkpoint
+    from ..sim import layout
+    from ..sim.expert import ExpertConfig
+    from ..sim.situation import Situation
+    from ..sim.tasks import Trial
+
+    torch.set_num_threads(1)
+    module, meta = load_checkpoint(str(ckpt))
+    name = meta.get("task", {}).get("name", "picking")
+    task = _probe_task(meta, name)
+    _check_pairs(pairs, task, name)
+    still = ExpertConfig(timing_jitter=0.0, offset_jitter=0.0, height_jitter=0.0)
+    bounds = module.joint_bounds.numpy()
+    rows = []
+    for pair in pairs:
+        trial = Trial(layout.resolve(pair[0]), layout.resolve(pair[1]) if task.with_sheet else None)
+        points = []
+        for scene in (Situation(), situation):
+            demo = record_episode(CollectSpec(task, scene, expert=still, seed=seed), 0, trial)
+            x = to_model_images(torch.from_numpy(np.ascontiguousarray(demo.images[:until]))[None])
+            j = torch.from_numpy(normalize(demo.joints[:until], bounds).astype(np.float32))[None]
+            with torch.no_grad():
+                points.append(module.net(x, j)["enc_points"][0].numpy() * task.image_size)
+        rows.append({"pair": pair, "default_xy": points[0].mean(0), "shift_xy": (points[1] - points[0]).mean(0)})
+    return rows
+
+
+def _check_pairs(pairs, task, name: str) -> None:
+    want = 2 if task.with_sheet else 1
+    if any(len(p) != want for p in pairs):
+        raise ValueError(f"pairs {list(pairs)}: a {name} model takes {'block+place labels like CE' if want == 2 else 'block labels like C'}")
 
 
 def _stages(result, sheet_xy: np.ndarray) -> dict:
@@ -231,6 +278,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--handover", type=int, nargs="+", help="steps at which the net takes over from the expert")
     parser.add_argument("--pairs", nargs="+", help="with --handover: block labels (picking) or block+place (CE)")
+    parser.add_argument("--point-shift", type=int, metavar="STEPS",
+                        help="mean shift of each attention point over steps 0..STEPS-1, default scene vs --situation")
     parser.add_argument("--situation", default="default", help="a conf/situation name: dark, background, obstacles")
     args = parser.parse_args(argv)
     try:
@@ -245,11 +294,14 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: --step {args.step}: steps must lie in [0, 99]")
         return 2
     place = _task_name(args.ckpt) == "pick_place"
+    default_pairs = ["AA", "AC", "AE", "CA", "CC", "CE", "EA", "EC", "EE"] if place else ["A", "B", "C", "D", "E"]
+    if args.point_shift is not None:
+        return _print_shift(args, scene, args.pairs or default_pairs)
     if args.handover:
         if not all(0 <= h < 100 for h in args.handover):
             print(f"error: --handover {args.handover}: steps must lie in [0, 99]")
             return 2
-        pairs = args.pairs or (["AA", "AC", "AE", "CA", "CC", "CE", "EA", "EC", "EE"] if place else ["A", "B", "C", "D", "E"])
+        pairs = args.pairs or default_pairs
         try:
             rows = handover_table(args.ckpt, tuple(p.upper() for p in pairs), tuple(args.handover), seed=args.seed,
                                   situation=scene)
@@ -270,6 +322,24 @@ def main(argv: list[str] | None = None) -> int:
         vals = [f"{r['offset']:+.3f}", str(int(r["success"]))] + [f"{r[c]:+.3f}" for c in cols]
         print("  ".join(f"{v:>10}" for v in vals))
     print(f"success: {sum(r['success'] for r in rows)}/{len(rows)}")
+    return 0
+
+
+def _print_shift(args, scene, pairs) -> int:
+    if not 1 <= args.point_shift <= 100:
+        print(f"error: --point-shift {args.point_shift}: the steps must lie in [1, 100]")
+        return 2
+    try:
+        rows = point_shift_table(args.ckpt, scene, tuple(p.upper() for p in pairs), until=args.point_shift)
+    except ValueError as err:
+        print(f"error: {err}")
+        return 2
+    print(f"attention points over steps 0..{args.point_shift - 1}: where each sits in the default scene and how "
+          f"far it moves with --situation {args.situation} (x, y in px)")
+    for r in rows:
+        cells = [f"p{i}({d[0]:.0f},{d[1]:.0f}) {s[0]:+.1f},{s[1]:+.1f}" for i, (d, s) in
+                 enumerate(zip(r["default_xy"], r["shift_xy"]))]
+        print(f"{r['pair']:>4}  " + "  ".join(cells))
     return 0
 
 
