@@ -201,3 +201,21 @@ def test_committed_results_point_at_committed_checkpoints():
         if not (ckpt.is_file() and ckpt.with_name("train.json").is_file()):
             missing.append(f"{path.relative_to(ROOT)} -> {rel}")
     assert not missing, "archived checkpoint links that do not resolve:\n" + "\n".join(missing)
+
+
+@pytest.mark.parametrize("sweep, job", [("table1", "model=span"), ("table1", "model=softmax_lstm"),
+                                        ("table3", "situation=default")])
+def test_sweeps_still_reach_their_committed_checkpoints(sweep, job, tmp_path):
+    """A recipe change that alters a table's training key must come with a re-run: the committed
+    results/ name the checkpoint a sweep job would train, and `spanexp-eval` replays it."""
+    from types import SimpleNamespace
+
+    from spanexp import io
+    from spanexp.pipeline import specs, stages
+
+    result = json.loads((ROOT / "results" / sweep / "jobs" / job / "result.json").read_text())
+    ckpt = (ROOT / "results" / sweep / "jobs" / job / result["archived"]["checkpoint"]).resolve()
+    committed = json.loads((ckpt.parent / "train.json").read_text())["key"]
+    cfg = compose_sweep(sweep, tmp_path, (job,))
+    assert io.config_hash(specs.collect_spec(cfg).key()) == committed["dataset"]  # the same demos
+    assert stages.train_key(cfg, SimpleNamespace(manifest={"key": committed["dataset"]})) == committed
