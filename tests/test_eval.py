@@ -158,3 +158,18 @@ def test_cli_multirun_over_situations_trains_once(tmp_path):
     assert len(trained) == 1 and (trained[0] / "model.ckpt").is_file()
     evals = [d for d in (tmp_path / "runs" / "eval").iterdir() if d.is_dir()]
     assert len(evals) == 2
+
+
+def test_table_row_names_block_and_place_categories_for_pick_and_place():
+    from spanexp.analysis.report import table_row
+
+    iv = {"all": {"wilson": [0.4, 0.6], "normal_halfwidth": 0.1, "n": 250}}
+    picking = {"model": "span", "task": "picking", "situation": "default", "interval_99": iv,
+               "success_rate": {"all": 0.5, "taught": 1.0, "untaught": 0.25}}
+    assert "taught 100.0%  untaught  25.0%  all  50.0%" in table_row(picking)
+    place = dict(picking, task="pick_place", success_rate={
+        "all": 0.5, "taught": 0.6, "untaught": 0.4, "taught_to_taught": 0.9, "taught_to_untaught": 0.3,
+        "untaught_to_taught": 0.5, "untaught_to_untaught": 0.2})
+    row = table_row(place)
+    assert "block taught  60.0% untaught  40.0%" in row
+    assert "t->t  90.0%  t->u  30.0%  u->t  50.0%  u->u  20.0%  all  50.0%" in row
