@@ -102,6 +102,7 @@ def test_place_stage_probe_reads_the_expert_and_a_model(compose_cfg):
     k = cfg.model.net.k
     assert same["default_xy"].shape == (k, 2) and np.allclose(same["shift_xy"], 0)  # same scene: nothing moves
     assert np.allclose(green["default_xy"], same["default_xy"]) and np.all(np.isfinite(green["shift_xy"]))
+    assert same["same_motion"] and green["same_motion"]  # the scene changes the frames, not the expert
     with pytest.raises(ValueError, match="choose from .*'obstacles'"):
         load_situation("foggy")
     with pytest.raises(ValueError, match="not trained for pick_place"):

@@ -226,14 +226,19 @@ def point_shift_table(ckpt: Path, situation, pairs=("A", "C", "E"), until: int =
     rows = []
     for pair in pairs:
         trial = Trial(layout.resolve(pair[0]), layout.resolve(pair[1]) if task.with_sheet else None)
-        points = []
+        points, motions = [], []
         for scene in (Situation(), situation):
             demo = record_episode(CollectSpec(task, scene, expert=still, seed=seed), 0, trial)
             x = to_model_images(torch.from_numpy(np.ascontiguousarray(demo.images[:until]))[None])
             j = torch.from_numpy(normalize(demo.joints[:until], bounds).astype(np.float32))[None]
             with torch.no_grad():
-                points.append(module.net(x, j)["enc_points"][0].numpy() * task.image_size)
-        rows.append({"pair": pair, "default_xy": points[0].mean(0), "shift_xy": (points[1] - points[0]).mean(0)})
+                out = module.net(x, j)
+            if "enc_points" not in out:
+                raise ValueError(f"{ckpt}: a {meta['model']['name']} model has no attention points to compare")
+            points.append(out["enc_points"][0].numpy() * task.image_size)
+            motions.append(demo.joints[:until])
+        rows.append({"pair": pair, "default_xy": points[0].mean(0), "shift_xy": (points[1] - points[0]).mean(0),
+                     "same_motion": bool(np.allclose(motions[0], motions[1]))})
     return rows
 
 
@@ -339,7 +344,8 @@ def _print_shift(args, scene, pairs) -> int:
     for r in rows:
         cells = [f"p{i}({d[0]:.0f},{d[1]:.0f}) {s[0]:+.1f},{s[1]:+.1f}" for i, (d, s) in
                  enumerate(zip(r["default_xy"], r["shift_xy"]))]
-        print(f"{r['pair']:>4}  " + "  ".join(cells))
+        print(f"{r['pair']:>4}  " + "  ".join(cells) + ("" if r["same_motion"] else
+                                                           "  (the expert's motion differed between the scenes)"))
     return 0
 
 
