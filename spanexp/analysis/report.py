@@ -2,8 +2,7 @@
 from __future__ import annotations
 
 
-CATEGORIES = (("t->t", "taught_to_taught"), ("t->u", "taught_to_untaught"), ("u->t", "untaught_to_taught"),
-              ("u->u", "untaught_to_untaught"))  # block -> place, as in Table III
+from ..eval.protocol import CATEGORIES
 
 
 def pct(x) -> str:
@@ -14,9 +13,10 @@ def table_row(result: dict) -> str:
     r, iv = result["success_rate"], result["interval_99"]
     a = iv["all"]
     head = f"{result['model']:<13} {result['task']:<10} {result['situation']:<10}"
-    cols = f"taught {pct(r.get('taught'))}  untaught {pct(r.get('untaught'))}  "
     if "taught_to_taught" in r:  # pick-and-place: `taught` groups trials by the block only; the categories add the place
-        cols = f"block taught {pct(r.get('taught'))} untaught {pct(r.get('untaught'))}  " + "  ".join(
-            f"{short} {pct(r.get(key))}" for short, key in CATEGORIES) + "  "
+        cols = f"block taught {pct(r.get('taught'))} untaught {pct(r.get('untaught'))}  " + "".join(
+            f"{b[0]}->{p[0]} {pct(r.get(key))}  " for (b, p), key in CATEGORIES.items())
+    else:
+        cols = f"taught {pct(r.get('taught'))}  untaught {pct(r.get('untaught'))}  "
     cols += f"all {pct(r['all'])} (99% Wilson {100 * a['wilson'][0]:.1f}-{100 * a['wilson'][1]:.1f}%, paper-style +-{100 * a['normal_halfwidth']:.1f}%, n={a['n']})"
     return f"{head} {cols}"

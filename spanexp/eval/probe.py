@@ -53,14 +53,28 @@ def _probe_task(meta: dict, name: str):
     return TaskSpec(name, 100, 0.0, int(meta["model"]["net"].get("image_size", 64)))
 
 
-def _still_expert(env, task):
-    """The scripted expert without timing, offset or height jitter, as a policy."""
+def _still_config():
+    """The scripted expert's settings without timing, offset or height jitter."""
     from ..sim.expert import ExpertConfig
+
+    return ExpertConfig(timing_jitter=0.0, offset_jitter=0.0, height_jitter=0.0)
+
+
+def _still_expert(env, task):
+    """The still expert as a policy."""
     from .expert_policy import ExpertPolicy
 
     expert = ExpertPolicy(env.physics.model.ptr, task.episode_steps)
-    expert.expert.cfg = ExpertConfig(timing_jitter=0.0, offset_jitter=0.0, height_jitter=0.0)
+    expert.expert.cfg = _still_config()
     return expert
+
+
+def _trial(pair: str, task):
+    """"C" (picking) or "CE" (block C, place E) as a Trial."""
+    from ..sim import layout
+    from ..sim.tasks import Trial
+
+    return Trial(layout.resolve(pair[0]), layout.resolve(pair[1]) if task.with_sheet else None)
 
 
 def _task_name(ckpt: Path) -> str:
@@ -95,7 +109,6 @@ def base_joint_table(ckpt: Path, offsets=OFFSETS, steps=(10, 30, 60), seed: int 
     from ..policy.model_policy import ModelPolicy
     from ..sim import layout
     from ..sim.env import make_env
-    from ..sim.expert import ExpertConfig
     from ..sim.situation import Situation
     from ..sim.tasks import Trial
     from .rollout import run_trial
@@ -108,8 +121,7 @@ def base_joint_table(ckpt: Path, offsets=OFFSETS, steps=(10, 30, 60), seed: int 
     situation = situation or Situation()
     env = make_env(task, situation)
     policy = ModelPolicy(module, input_mix=1.0, precision="fp32")
-    still = ExpertConfig(timing_jitter=0.0, offset_jitter=0.0, height_jitter=0.0)
-    demo_spec = CollectSpec(task, situation, expert=still)
+    demo_spec = CollectSpec(task, situation, expert=_still_config())
     rows = []
     for off in offsets:
         trial = Trial(layout.resolve(float(off)))
@@ -168,10 +180,8 @@ def handover_table(ckpt: Path, pairs=("C", "A", "E"), handovers=(0, 30, 45, 60),
 
     from ..models.registry import load_checkpoint
     from ..policy.model_policy import ModelPolicy
-    from ..sim import layout
     from ..sim.env import make_env
     from ..sim.situation import Situation
-    from ..sim.tasks import Trial
 
     torch.set_num_threads(1)
     module, meta = load_checkpoint(str(ckpt))
@@ -183,7 +193,7 @@ def handover_table(ckpt: Path, pairs=("C", "A", "E"), handovers=(0, 30, 45, 60),
     expert = _still_expert(env, task)
     rows = []
     for pair in pairs:
-        trial = Trial(layout.resolve(pair[0]), layout.resolve(pair[1]) if task.with_sheet else None)
+        trial = _trial(pair, task)
         row = {"pair": pair}
         for h in handovers:
             ts = env.reset(trial, seed)
@@ -209,30 +219,21 @@ def point_shift_table(ckpt: Path, situation, pairs=("A", "C", "E"), until: int =
     import torch
 
     from ..data.collect import CollectSpec, record_episode
-    from ..data.datamodule import normalize, to_model_images
     from ..models.registry import load_checkpoint
-    from ..sim import layout
-    from ..sim.expert import ExpertConfig
     from ..sim.situation import Situation
-    from ..sim.tasks import Trial
 
     torch.set_num_threads(1)
     module, meta = load_checkpoint(str(ckpt))
     name = meta.get("task", {}).get("name", "picking")
     task = _probe_task(meta, name)
     _check_pairs(pairs, task, name)
-    still = ExpertConfig(timing_jitter=0.0, offset_jitter=0.0, height_jitter=0.0)
-    bounds = module.joint_bounds.numpy()
     rows = []
     for pair in pairs:
-        trial = Trial(layout.resolve(pair[0]), layout.resolve(pair[1]) if task.with_sheet else None)
+        trial = _trial(pair, task)
         points, motions = [], []
         for scene in (Situation(), situation):
-            demo = record_episode(CollectSpec(task, scene, expert=still, seed=seed), 0, trial)
-            x = to_model_images(torch.from_numpy(np.ascontiguousarray(demo.images[:until]))[None])
-            j = torch.from_numpy(normalize(demo.joints[:until], bounds).astype(np.float32))[None]
-            with torch.no_grad():
-                out = module.net(x, j)
+            demo = record_episode(CollectSpec(task, scene, expert=_still_config(), seed=seed), 0, trial)
+            out = _net_on_demo(module, demo.images[:until], demo.joints[:until])
             if "enc_points" not in out:
                 raise ValueError(f"{ckpt}: a {meta['model']['name']} model has no attention points to compare")
             points.append(out["enc_points"][0].numpy() * task.image_size)
@@ -261,18 +262,25 @@ def _stages(result, sheet_xy: np.ndarray) -> dict:
             "released_at": int(closed[0] + opened[0]) if opened.size else None}
 
 
+def _net_on_demo(module, images: np.ndarray, joints: np.ndarray) -> dict:
+    """The net's teacher-forced outputs on one recorded demo (batch of one)."""
+    import torch
+
+    from ..data.datamodule import normalize, to_model_images
+
+    x = to_model_images(torch.from_numpy(np.ascontiguousarray(images))[None])
+    j = torch.from_numpy(normalize(joints, module.joint_bounds.numpy()).astype(np.float32))[None]
+    with torch.no_grad():
+        return module.net(x, j)
+
+
 def teacher_forced_base_joint(module, images: np.ndarray, joints: np.ndarray) -> np.ndarray:
     """Joint 0 (rad) that the net predicts for each step 1..T-1 from the recorded steps before
     it; index 0 holds the recorded start."""
-    import torch
-
-    from ..data.datamodule import denormalize, normalize, to_model_images
+    from ..data.datamodule import denormalize
 
     bounds = module.joint_bounds.numpy()
-    x = to_model_images(torch.from_numpy(np.ascontiguousarray(images))[None])
-    j = torch.from_numpy(normalize(joints, bounds).astype(np.float32))[None]
-    with torch.no_grad():
-        pred = module.net(x, j)["joints"][0].numpy()
+    pred = _net_on_demo(module, images, joints)["joints"][0].numpy()
     return np.concatenate([joints[:1, 0], denormalize(pred.astype(np.float64), bounds)[:, 0]])
 
 
