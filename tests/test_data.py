@@ -163,6 +163,28 @@ def test_wobbled_demos_leave_the_path_come_back_and_still_succeed(compose_cfg):
         specs.collect_spec(compose_cfg("collect", [*base, "+task.demos.perturbation.sigma=1"]))
 
 
+def test_table_colours_give_each_demo_its_table_and_leave_the_old_key_alone(compose_cfg):
+    """task.demos.table_colours: demo i is recorded on colour i mod n (the arm, block and camera
+    are the same scene), the colour is in the episode's meta, and without the option the key is unchanged."""
+    from spanexp.data.collect import record_episode
+    from spanexp.pipeline import specs
+
+    base = ["task=picking", "task.demos.positions=[C]", "task.demos.per_position=2", "task.demos.perturbation=null"]
+    plain_spec = specs.collect_spec(compose_cfg("collect", base))
+    spec = specs.collect_spec(compose_cfg("collect", [*base, "+task.demos.table_colours=[[0.62,0.52,0.40,1],[0.35,0.33,0.30]]"]))
+    assert "table_colours" not in plain_spec.key() and spec.key()["table_colours"][1] == (0.35, 0.33, 0.30, 1.0)
+    assert plain_spec.key() == specs.collect_spec(compose_cfg("collect", [*base, "+task.demos.table_colours=null"])).key()
+    trial = spec.trials()[0]
+    first, second = record_episode(spec, 0, trial), record_episode(spec, 1, trial)
+    assert first.meta["table_rgba"] == [0.62, 0.52, 0.40, 1.0] and second.meta["table_rgba"] == [0.35, 0.33, 0.30, 1.0]
+    corner = lambda e: e.images[0, -3:, :3].astype(int).mean(axis=(0, 1))  # noqa: E731  (table, bottom left)
+    assert corner(first)[0] - corner(second)[0] > 50                    # the dark table is darker in red
+    assert "table_rgba" not in record_episode(plain_spec, 0, trial).meta
+    np.testing.assert_array_equal(record_episode(plain_spec, 0, trial).images, first.images)  # colour 0 = the default table
+    with pytest.raises(specs.ConfigError, match=r"table_colours\[0\]=.*is not a colour"):
+        specs.collect_spec(compose_cfg("collect", [*base, "+task.demos.table_colours=[[2,0,0,1]]"]))
+
+
 def test_joint_noise_comes_from_the_task_unless_overridden(compose_cfg):
     def noise(*overrides):
         return compose_cfg("train", list(overrides)).augmentation.joint_noise

@@ -8,7 +8,7 @@ from __future__ import annotations
 import multiprocessing as mp
 import os
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any, Iterable, Optional
 
@@ -38,6 +38,7 @@ class CollectSpec:
     seed: int = 0
     expert: ExpertConfig = field(default_factory=ExpertConfig)
     perturbation: Optional[PerturbationConfig] = None  # wobble on the demos' commands (None = clean)
+    table_colours: tuple[tuple[float, float, float, float], ...] = ()  # demo i on colour i mod n (() = the situation's)
 
     def trials(self) -> list[Trial]:
         blocks = layout.resolve_all(self.positions)
@@ -52,7 +53,16 @@ class CollectSpec:
         key = {"format": ds.FORMAT, **asdict(self)}
         if self.perturbation is None:
             key.pop("perturbation")
+        if not self.table_colours:
+            key.pop("table_colours")
         return key
+
+    def situation_of(self, index: int) -> Situation:
+        """The scene demo `index` is recorded in: the situation, on the table colour its turn gives.
+        Consecutive demos of one block/place pair take consecutive colours, so each pair sees them all."""
+        if not self.table_colours:
+            return self.situation
+        return replace(self.situation, table_rgba=self.table_colours[index % len(self.table_colours)])
 
 
 _WORKER: dict[str, Any] = {}
@@ -74,6 +84,8 @@ def record_episode(spec: CollectSpec, index: int, trial: Trial) -> ep.Episode:
     """Run the expert once; retry with fresh noise if it fails (a human would redo the demo)."""
     env, expert = _env_for(spec.task, spec.situation)
     expert.cfg = spec.expert
+    scene = spec.situation_of(index)
+    env.task.situation = scene  # read at reset only; the compiled model does not depend on it
     for attempt in range(MAX_ATTEMPTS):
         ss = np.random.SeedSequence([spec.seed, index, attempt])
         env_seed, expert_seed = ss.generate_state(2)
@@ -117,6 +129,8 @@ def record_episode(spec: CollectSpec, index: int, trial: Trial) -> ep.Episode:
         "attempt": attempt,
         "success": bool(success),
     }
+    if spec.table_colours:
+        meta["table_rgba"] = list(scene.table_rgba)
     extras = {"targets": np.stack(targets), "block_pos": np.stack(block), "hand_pos": np.stack(hand)}
     if spec.task.with_sheet:
         extras["sheet_pos"] = np.array([*env.task.sheet_xy, 0.0], dtype=np.float32)

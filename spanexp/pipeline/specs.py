@@ -13,7 +13,7 @@ from ..data.collect import CollectSpec
 from ..sim import layout
 from ..sim.expert import ExpertConfig
 from ..sim.perturbation import PerturbationConfig
-from ..sim.situation import Situation, make_situation
+from ..sim.situation import Situation, make_situation, parse_rgba
 from ..sim.tasks import TaskSpec
 
 
@@ -98,7 +98,21 @@ def collect_spec(cfg: DictConfig) -> CollectSpec:
     if not isinstance(seed, int) or isinstance(seed, bool):
         raise ConfigError(f"seed={seed!r} must be an integer")
     return CollectSpec(spec, situation(cfg[demo_situation_key(cfg)]), tuple(blocks), tuple(places), per, int(seed),
-                       expert(cfg.expert), perturbation(demos.get("perturbation")))
+                       expert(cfg.expert), perturbation(demos.get("perturbation")),
+                       table_colours(demos.get("table_colours")))
+
+
+def table_colours(value: Any) -> tuple[tuple[float, float, float, float], ...]:
+    """`task.demos.table_colours`: null / absent / [] = every demo on the situation's table."""
+    if value is None:
+        return ()
+    value = plain(value)
+    if not isinstance(value, (list, tuple)):
+        raise ConfigError(f"task.demos.table_colours={value!r}: give a list of [r, g, b, a] colours in 0..1, or null")
+    try:
+        return tuple(parse_rgba(c, f"task.demos.table_colours[{i}]") for i, c in enumerate(value))
+    except ValueError as err:
+        raise ConfigError(str(err)) from None
 
 
 def perturbation(cfg: Optional[Mapping[str, Any]]) -> Optional[PerturbationConfig]:

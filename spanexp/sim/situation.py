@@ -48,7 +48,7 @@ class Situation:
 _SIZE_LEN = {"box": 3, "cylinder": 2, "sphere": 1}
 
 
-def _rgba(value: Any, where: str) -> tuple[float, float, float, float]:
+def parse_rgba(value: Any, where: str) -> tuple[float, float, float, float]:
     try:
         rgba = tuple(float(v) for v in value)
     except (TypeError, ValueError):
@@ -74,7 +74,7 @@ def _distractor(spec: Mapping[str, Any], i: int) -> Distractor:
             f"{where}.size={list(size)!r}: a {shape} takes {_SIZE_LEN[shape]} half-size(s) "
             "between 0.005 and 0.1 m (MuJoCo's convention)"
         )
-    return Distractor(shape, _rgba(spec.get("rgba", (1, 0, 0, 1)), f"{where}.rgba"), pos, size)  # type: ignore[arg-type]
+    return Distractor(shape, parse_rgba(spec.get("rgba", (1, 0, 0, 1)), f"{where}.rgba"), pos, size)  # type: ignore[arg-type]
 
 
 def make_situation(cfg: Mapping[str, Any]) -> Situation:
@@ -87,7 +87,7 @@ def make_situation(cfg: Mapping[str, Any]) -> Situation:
         raise ValueError(f"situation.light_scale={light!r} is not a number: give a value in [0, 2]") from None
     if not 0.0 <= light <= 2.0:
         raise ValueError(f"situation.light_scale={light} is out of range: give a value in [0, 2] (1 = default)")
-    table = _rgba(cfg.get("table_rgba", DEFAULT_TABLE_RGBA), "situation.table_rgba")
+    table = parse_rgba(cfg.get("table_rgba", DEFAULT_TABLE_RGBA), "situation.table_rgba")
     specs: Sequence[Mapping[str, Any]] = cfg.get("distractors", None) or ()
     distractors = tuple(_distractor(s, i) for i, s in enumerate(specs))
     for shape, cap in MAX_DISTRACTORS.items():
