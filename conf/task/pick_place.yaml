@@ -22,5 +22,7 @@ demos:
   places: ${task.taught}
   per_position: 3
   placement_noise: 0.02     # block (and sheet) scatter of the demos, m (our choice: a hand-placed block varies; null = placement_noise)
+  # no table_colours: demos on three table colours removed the changed background's point shift but
+  # lost level in the default scene (development mean of 8 cells 44.7 against 50.5%; results/README.md, session 12)
   # no perturbation: picking's wandering demos (std 0.03) did worse here at 150 and 300 epochs at both development
   # seeds (300: seed 0 failed, seed 1 65/63/69/45 -> 57/59/48/5%; results/README.md, sessions 7 and 10)
