@@ -58,8 +58,8 @@ class CollectSpec:
         return key
 
     def situation_of(self, index: int) -> Situation:
-        """The scene demo `index` is recorded in: the situation, on the table colour its turn gives.
-        Consecutive demos of one block/place pair take consecutive colours, so each pair sees them all."""
+        """The scene demo `index` is recorded in: the situation, on table colour index mod n. A pair's
+        demos are consecutive, so with per_position >= n each block/place pair sees every colour."""
         if not self.table_colours:
             return self.situation
         return replace(self.situation, table_rgba=self.table_colours[index % len(self.table_colours)])
