@@ -160,6 +160,31 @@ def test_archive_keeps_both_trainings_of_one_config(tmp_path):
     assert links[1].with_name("train.json").is_file()
 
 
+def test_move_keeps_a_committed_runs_checkpoint_links(tmp_path):
+    """Replacing a committed table moves the old one to history/: its links must still resolve,
+    and a move onto an existing folder must leave both folders as they were."""
+    from spanexp.analysis.archive import archive, move
+
+    train = tmp_path / "train" / "span-picking-0123456789"
+    train.mkdir(parents=True)
+    (train / "model.ckpt").write_bytes(b"weights")
+    (train / "train.json").write_text("{}")
+    job = tmp_path / "multirun" / "table1" / "model=span"
+    job.mkdir(parents=True)
+    (job / "result.json").write_text(json.dumps({"sweep": "table1", "trials": [], "figures": {},
+                                                 "checkpoint": str(train / "model.ckpt")}))
+    results = tmp_path / "results"
+    archive(tmp_path / "multirun", results)
+    (results / "history" / "taken").mkdir(parents=True)
+    with pytest.raises(FileExistsError, match="exists already"):
+        move(results / "table1", results / "history" / "taken")
+    assert (results / "table1" / "jobs" / "model=span" / "result.json").is_file()
+    moved = move(results / "table1", results / "history" / "table1_old")
+    assert not (results / "table1").exists() and len(moved) == 1
+    link = json.loads(moved[0].read_text())["archived"]["checkpoint"]
+    assert (moved[0].parent / link).resolve().read_bytes() == b"weights"
+
+
 def test_place_grid_shows_each_block_place_combination(tmp_path):
     trials = [{"block_position": b, "place_position": q, "taught": b in "ACE", "place_taught": q in "ACE",
                "success": b == q, "seed": i} for i, (b, q) in enumerate([("A", "A"), ("A", "E"), ("B", "A")] * 2)]

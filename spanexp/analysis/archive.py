@@ -7,9 +7,10 @@ figures (videos with `--videos`), and each training's `model.ckpt` + `train.json
 
     python -m spanexp.analysis.archive multirun results [--videos]
     python -m spanexp.analysis.archive multirun/table3 results --as history/table3_old   # a replaced run
+    python -m spanexp.analysis.archive --move results/table1 results/history/table1_old   # a committed one
 
 Checkpoint links are relative to where each result.json lands, so archive a run straight to
-its final place (`--as`) rather than moving it afterwards.
+its final place (`--as`), or move a committed one with `--move`, which re-points its links.
 """
 from __future__ import annotations
 
@@ -93,14 +94,53 @@ def archive(inputs: Path, out: Path, videos: bool = False, folder: str | None = 
     return done
 
 
+def move(src: Path, dst: Path) -> list[Path]:
+    """Move an archived sweep folder (e.g. results/table1 -> results/history/table1_old) and
+    re-point each result's relative checkpoint link, which a plain `mv` would break. Every
+    link is checked before anything moves, so a bad link leaves the folder where it was."""
+    if not src.is_dir():
+        raise FileNotFoundError(f"{src} is not a directory: pass an archived sweep folder such as results/table1")
+    if dst.exists():
+        raise FileExistsError(f"{dst} exists already: choose a new folder name, nothing was moved")
+    links = {}
+    for path in sorted(src.rglob("result.json")):
+        rel = io.read_json(path).get("archived", {}).get("checkpoint")
+        if rel is None:
+            continue
+        ckpt = (path.parent / rel).resolve()
+        if not ckpt.is_file():
+            raise FileNotFoundError(f"{path} links to {rel}, which does not exist; nothing was moved")
+        links[path.relative_to(src)] = ckpt
+    dst.parent.mkdir(parents=True, exist_ok=True)
+    shutil.move(str(src), str(dst))
+    for rel_path, ckpt in links.items():
+        path = dst / rel_path
+        result = io.read_json(path)
+        result["archived"]["checkpoint"] = os.path.relpath(ckpt, path.parent.resolve())
+        io.write_json(path, result)
+    return [dst / p for p in links]
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("inputs", type=Path, help="a multirun directory (e.g. multirun)")
-    parser.add_argument("out", type=Path, help="where to copy them (e.g. results)")
+    parser.add_argument("inputs", type=Path, help="a multirun directory (e.g. multirun); with --move, "
+                        "an archived sweep folder (e.g. results/table1)")
+    parser.add_argument("out", type=Path, help="where to copy them (e.g. results); with --move, the folder's "
+                        "new place (e.g. results/history/table1_old)")
     parser.add_argument("--videos", action="store_true", help="also copy the rollout MP4s")
     parser.add_argument("--as", dest="folder", help="folder under out instead of the sweep's name "
                         "(e.g. history/table3_old); checkpoints still go to out/checkpoints")
+    parser.add_argument("--move", action="store_true", help="move a committed sweep folder, re-pointing its "
+                        "checkpoint links")
     args = parser.parse_args(argv)
+    if args.move:
+        try:
+            moved = move(args.inputs, args.out)
+        except (FileNotFoundError, FileExistsError) as err:
+            print(f"error: {err}", file=sys.stderr)
+            return 2
+        print(f"moved {args.inputs} -> {args.out} ({len(moved)} checkpoint links re-pointed)")
+        return 0
     if not args.inputs.is_dir():
         print(f"error: {args.inputs} is not a directory; pass the multirun directory of a sweep", file=sys.stderr)
         return 2
