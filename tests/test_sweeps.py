@@ -244,3 +244,38 @@ def test_sweeps_still_reach_their_committed_checkpoints(sweep, job, tmp_path):
     cfg = compose_sweep(sweep, tmp_path, (job,))
     assert io.config_hash(specs.collect_spec(cfg).key()) == committed["dataset"]  # the same demos
     assert stages.train_key(cfg, SimpleNamespace(manifest={"key": committed["dataset"]})) == committed
+
+
+def _paper_sh(tmp_path: Path, env: dict, *args: str) -> subprocess.CompletedProcess:
+    """sweeps/paper.sh with a stand-in for spanexp-run that logs its arguments (the queue's
+    logic, not the trainings, is what is under test here)."""
+    fake = tmp_path / "fake_run.sh"
+    fake.write_text('#!/usr/bin/env bash\necho "$*" >> "$SPANEXP_ROOT/calls.txt"\n'
+                    '[[ "$*" == *"-cn genmap"* && -n "${FAIL_GENMAP:-}" ]] && exit 3\nexit 0\n')
+    fake.chmod(0o755)
+    full = dict(os.environ, SPANEXP_ROOT=str(tmp_path), SPANEXP_RUN=str(fake), SPANEXP_AGGREGATE="true", **env)
+    return subprocess.run(["bash", str(ROOT / "sweeps" / "paper.sh"), *args], env=full, capture_output=True,
+                          text=True, timeout=60)
+
+
+def test_paper_sh_runs_every_unit_two_at_a_time_and_reports_a_failed_one(tmp_path):
+    done = _paper_sh(tmp_path, {}, "seed=3")
+    assert done.returncode == 0, done.stderr
+    calls = (tmp_path / "calls.txt").read_text().splitlines()
+    units = sorted(re.sub(r" threads=one seed=3$", "", c) for c in calls)
+    assert units == sorted(["-cd sweeps -cn table3", "-cd sweeps -cn table1", "-cd sweeps -cn table2",
+                            "-cd sweeps -cn genmap"] + [f"-cd sweeps -cn alpha alpha={a}" for a in
+                                                       ("zero", "low", "high", "paper")])
+    assert all(c.endswith("threads=one seed=3") for c in calls)
+    assert (tmp_path / "multirun" / "logs" / "alpha_alpha=zero.log").is_file()
+
+    (tmp_path / "calls.txt").unlink()
+    failed = _paper_sh(tmp_path, {"FAIL_GENMAP": "1"})
+    assert failed.returncode == 1 and "FAILED genmap" in failed.stderr and "run the same command again" in failed.stderr
+    assert len((tmp_path / "calls.txt").read_text().splitlines()) == 8  # the other units still ran
+
+    (tmp_path / "calls.txt").unlink()
+    one = _paper_sh(tmp_path, {"SPANEXP_PAPER_JOBS": "1"})
+    assert one.returncode == 0 and "threads=one" not in (tmp_path / "calls.txt").read_text()
+    bad = _paper_sh(tmp_path, {"SPANEXP_PAPER_JOBS": "two"})
+    assert bad.returncode == 2 and "SPANEXP_PAPER_JOBS=two" in bad.stderr
