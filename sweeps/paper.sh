@@ -38,11 +38,9 @@ else
   trap 'kill $(jobs -p) 2>/dev/null || true' INT TERM EXIT
   echo "== $JOBS sweeps at once, one thread each; logs in $LOGS"
   running=0 failed=0
+  reap() { wait -n || failed=1; running=$((running - 1)); }  # one unit has ended
   for unit in "${UNITS[@]}"; do
-    if (( running >= JOBS )); then
-      wait -n || failed=1
-      running=$((running - 1))
-    fi
+    if (( running >= JOBS )); then reap; fi
     log="$LOGS/${unit// /_}.log"
     echo "== start $unit ($(date +%H:%M:%S)) -> $log"
     (
@@ -54,10 +52,7 @@ else
     ) &
     running=$((running + 1))
   done
-  while (( running > 0 )); do
-    wait -n || failed=1
-    running=$((running - 1))
-  done
+  while (( running > 0 )); do reap; done
   trap - INT TERM EXIT
   if [[ $failed == 1 ]]; then
     echo "finished jobs are kept: fix the error and run the same command again" >&2

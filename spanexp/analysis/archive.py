@@ -102,23 +102,23 @@ def move(src: Path, dst: Path) -> list[Path]:
         raise FileNotFoundError(f"{src} is not a directory: pass an archived sweep folder such as results/table1")
     if dst.exists():
         raise FileExistsError(f"{dst} exists already: choose a new folder name, nothing was moved")
-    links = {}
+    linked = {}  # path under src -> (its result, the checkpoint it names)
     for path in sorted(src.rglob("result.json")):
-        rel = io.read_json(path).get("archived", {}).get("checkpoint")
+        result = io.read_json(path)
+        rel = result.get("archived", {}).get("checkpoint")
         if rel is None:
             continue
         ckpt = (path.parent / rel).resolve()
         if not ckpt.is_file():
             raise FileNotFoundError(f"{path} links to {rel}, which does not exist; nothing was moved")
-        links[path.relative_to(src)] = ckpt
+        linked[path.relative_to(src)] = (result, ckpt)
     dst.parent.mkdir(parents=True, exist_ok=True)
     shutil.move(str(src), str(dst))
-    for rel_path, ckpt in links.items():
+    for rel_path, (result, ckpt) in linked.items():
         path = dst / rel_path
-        result = io.read_json(path)
         result["archived"]["checkpoint"] = os.path.relpath(ckpt, path.parent.resolve())
         io.write_json(path, result)
-    return [dst / p for p in links]
+    return [dst / p for p in linked]
 
 
 def main(argv: list[str] | None = None) -> int:
