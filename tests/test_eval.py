@@ -174,3 +174,37 @@ def test_table_row_names_block_and_place_categories_for_pick_and_place():
     row = table_row(place)
     assert "block taught  60.0% untaught  40.0%" in row
     assert "t->t  90.0%  t->u  30.0%  u->t  50.0%  u->u  20.0%  all  50.0%" in row
+
+
+def test_weight_average_is_selected_and_the_raw_weights_are_kept_beside_it(compose_cfg):
+    from spanexp import io
+    from spanexp.pipeline.selection import SELECTED_RAW
+
+    tiny = ["task.demos.per_position=1", "trainer=smoke", "preview=false", "logger=none", "+model.ema_decay=0.9",
+            "selection.every_n_epochs=1", "selection.start_epoch=1", "selection.trials_per_position=1"]
+    cfg = compose_cfg("run", tiny)
+    final = stages.train_stage(cfg, progress=False)
+    history = io.read_json(final.parent / "train.json")["selection"]["history"]
+    assert [h["epoch"] for h in history] == [1, 2]
+    assert all(0.0 <= h["success_raw"] <= 1.0 for h in history)  # the raw weights rolled out at every check
+    assert (final.parent / SELECTED_RAW).is_file()
+    key = stages.train_key(compose_cfg("run", [*tiny[:-4]]), stages.collect_stage(cfg, progress=False))
+    off = stages.train_key(compose_cfg("run", [*tiny[:-4], "+model.ema_decay=0"]),
+                           stages.collect_stage(cfg, progress=False))
+    assert key == off and "ema_decay" not in key["model"]  # off keeps the keys of earlier trainings
+    # without selection model.ckpt holds the average, and last.ckpt the raw weights and the average
+    plain = compose_cfg("run", [*tiny[:5], "selection=off"])
+    final = stages.train_stage(plain, progress=False)
+    import torch
+
+    from spanexp.models.registry import build_module
+    from spanexp.pipeline import specs
+
+    saved = torch.load(final, weights_only=True)["state_dict"]
+    last = torch.load(final.parent / "checkpoints" / "last.ckpt", weights_only=True)
+    names = [f"net.{n}" for n, _ in build_module(specs.plain(plain.model)).net.named_parameters()]
+    averaged = last["spanexp_ema"]["weights"]
+    assert len(averaged) == len(names)
+    for name, avg in zip(names, averaged):
+        torch.testing.assert_close(saved[name], avg)
+    assert any(not torch.equal(last["state_dict"][n], saved[n]) for n in names)

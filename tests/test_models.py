@@ -168,18 +168,62 @@ def test_learned_initial_state_trains_and_round_trips(compose_cfg, synthetic, tm
         build_module(model_cfg(compose_cfg, "span", "model.initial_state=random"))
 
 
-def test_cosine_lr_schedule_falls_to_one_percent_and_bad_name_fails(compose_cfg, synthetic, tmp_path):
-    cfg = model_cfg(compose_cfg, "span", "+model.lr_schedule=cosine", "model.net.k=2", "model.net.hidden=8")
+def tiny_fit(cfg: dict, synthetic, tmp_path, epochs: int, batches: int):
+    """A Lightning fit of a few batches on the synthetic episodes, no checkpoints, no validation."""
     module = build_module(cfg)
     dm = EpisodeDataModule(str(synthetic.root), batch_size=2)
     dm.setup("fit")
     module.set_bounds(dm.bounds)
-    trainer = L.Trainer(accelerator="cpu", max_epochs=4, logger=False, enable_progress_bar=False,
+    module.spanexp_meta = {"model": cfg}
+    trainer = L.Trainer(accelerator="cpu", max_epochs=epochs, logger=False, enable_progress_bar=False,
                         enable_checkpointing=False, default_root_dir=str(tmp_path), enable_model_summary=False,
-                        limit_train_batches=1, num_sanity_val_steps=0, limit_val_batches=0)
+                        limit_train_batches=batches, num_sanity_val_steps=0, limit_val_batches=0)
     trainer.fit(module, datamodule=dm)
+    return module, trainer
+
+
+def test_cosine_lr_schedule_falls_to_one_percent_and_bad_name_fails(compose_cfg, synthetic, tmp_path):
+    cfg = model_cfg(compose_cfg, "span", "+model.lr_schedule=cosine", "model.net.k=2", "model.net.hidden=8")
+    module, trainer = tiny_fit(cfg, synthetic, tmp_path, epochs=4, batches=1)
     lr = trainer.optimizers[0].param_groups[0]["lr"]
     assert lr == pytest.approx(0.01 * cfg["lr"], rel=1e-6)
     assert build_module(model_cfg(compose_cfg, "span")).lr_schedule == "constant"  # the default is unchanged
     with pytest.raises(ValueError, match="lr_schedule"):
         build_module(model_cfg(compose_cfg, "span", "+model.lr_schedule=step"))
+
+
+def test_weight_average_follows_the_weights_swaps_back_and_survives_a_resume(compose_cfg, synthetic, tmp_path):
+    cfg = model_cfg(compose_cfg, "span", "+model.ema_decay=0.9", "model.net.k=2", "model.net.hidden=8")
+    module, trainer = tiny_fit(cfg, synthetic, tmp_path, epochs=3, batches=2)
+    assert module._ema_updates == 6
+    raw = [p.detach().clone() for p in module.net.parameters()]
+    with module.averaged():
+        averaged = [p.detach().clone() for p in module.net.parameters()]
+    assert any(not torch.equal(a, r) for a, r in zip(averaged, raw))  # the average lags the weights
+    assert all(torch.equal(p, r) for p, r in zip(module.net.parameters(), raw))  # and the weights come back
+    path = tmp_path / "m.ckpt"
+    trainer.save_checkpoint(path)
+    ckpt = torch.load(path, weights_only=True)
+    assert ckpt["spanexp_ema"]["updates"] == 6
+    resumed = build_module(cfg)
+    resumed.on_load_checkpoint(ckpt)
+    for a, b in zip(resumed._ema, averaged):
+        torch.testing.assert_close(a, b)
+    with pytest.raises(ValueError, match="ema_decay"):
+        build_module(model_cfg(compose_cfg, "span", "+model.ema_decay=1.0"))
+
+
+def test_weight_average_is_a_two_point_lerp():
+    from spanexp.models.module import SequenceModule
+
+    module = build_module({"name": "span", "net": {"_target_": "spanexp.models.span.SPAN", "joint_dim": 2, "k": 2,
+                                                   "hidden": 4, "image_size": 32}, "ema_decay": 0.5})
+    assert isinstance(module, SequenceModule)
+    first = [p.detach().clone() for p in module.net.parameters()]
+    module.on_train_batch_end(None, None, 0)  # the first update copies the weights
+    with torch.no_grad():
+        for p in module.net.parameters():
+            p.add_(1.0)
+    module.on_train_batch_end(None, None, 1)  # decay min(0.5, 2/11): the average moves 9/11 of the way
+    for avg, w in zip(module._ema, first):
+        torch.testing.assert_close(avg, w + 9.0 / 11.0)

@@ -2,7 +2,8 @@
 (each term logged), Adam, the joint bounds kept in the checkpoint, DSAE's two stages."""
 from __future__ import annotations
 
-from typing import Any, Optional
+from contextlib import contextmanager
+from typing import Any, Iterator, Optional
 
 import lightning as L
 import numpy as np
@@ -22,7 +23,7 @@ class SequenceModule(L.LightningModule):
                  joint_weight: float = 1.0, lr: float = 1e-3, alpha_warmup_epochs: int = 0,
                  stage1_fraction: float = 0.5, chunk: int = 0, net_config: Optional[dict] = None,
                  image_size: int = 64, channels_last: bool = True, joint_feedback: float = 0.0,
-                 initial_state: str = "zero", lr_schedule: str = "constant"):
+                 initial_state: str = "zero", lr_schedule: str = "constant", ema_decay: float = 0.0):
         super().__init__()
         if alpha < 0:
             raise ValueError(f"model.alpha={alpha}: the point-loss weight must be >= 0")
@@ -35,6 +36,8 @@ class SequenceModule(L.LightningModule):
             raise ValueError(f"model.initial_state={initial_state!r}: use 'zero' (the paper's LSTM) or 'learned'")
         if lr_schedule not in LR_SCHEDULES:
             raise ValueError(f"model.lr_schedule={lr_schedule!r}: use one of {', '.join(LR_SCHEDULES)}")
+        if not 0.0 <= ema_decay < 1.0:
+            raise ValueError(f"model.ema_decay={ema_decay} must lie in [0, 1) (0 = off; 0.995 averages ~200 steps)")
         if initial_state == "learned":
             net.recurrent.learn_initial_state()
         self.joint_feedback = joint_feedback
@@ -48,11 +51,19 @@ class SequenceModule(L.LightningModule):
         self.alpha, self.alpha_warmup_epochs = alpha, alpha_warmup_epochs
         self.lr, self.chunk, self.stage1_fraction = lr, chunk, stage1_fraction
         self.lr_schedule = lr_schedule
+        # An exponential moving average of the weights (our choice; the paper is silent): closed-loop success
+        # swings between checkpoints 10 epochs apart under a constant Adam rate, and the average of the recent
+        # weights is what selection rolls out and what model.ckpt holds. Kept outside the state_dict, so the
+        # checkpoint's `net` stays the one set of weights a loader builds.
+        self.ema_decay = float(ema_decay)
+        self._ema: Optional[list[torch.Tensor]] = None
+        self._ema_updates = 0
+        self._ema_swapped = False
         # Plain containers only: checkpoints load with torch.load(weights_only=True).
         self.save_hyperparameters({"name": name, "alpha": alpha, "image_weight": image_weight,
                                    "joint_weight": joint_weight, "lr": lr, "alpha_warmup_epochs": alpha_warmup_epochs,
                                    "stage1_fraction": stage1_fraction, "chunk": chunk, "joint_feedback": joint_feedback,
-                                   "initial_state": initial_state, "lr_schedule": lr_schedule, "net_config": net_config or {}, "image_size": image_size})
+                                   "initial_state": initial_state, "lr_schedule": lr_schedule, "ema_decay": ema_decay, "net_config": net_config or {}, "image_size": image_size})
         self.register_buffer("joint_bounds", torch.zeros(2, net.joint_dim))
         self.register_buffer("bounds_set", torch.tensor(False))
         self.augmentation = None
@@ -60,9 +71,57 @@ class SequenceModule(L.LightningModule):
 
     def on_save_checkpoint(self, checkpoint: dict) -> None:
         checkpoint["spanexp"] = dict(self.spanexp_meta, joint_bounds=self.joint_bounds.tolist())
+        if self._ema is not None and not self._ema_swapped:  # a resume needs the average as well as the weights
+            checkpoint["spanexp_ema"] = {"updates": self._ema_updates, "weights": [t.clone() for t in self._ema]}
 
     def on_load_checkpoint(self, checkpoint: dict) -> None:
         self.spanexp_meta = dict(checkpoint.get("spanexp", {}))
+        ema = checkpoint.get("spanexp_ema")
+        if ema is not None and self.ema_decay > 0:
+            self._ema = [t.clone() for t in ema["weights"]]
+            self._ema_updates = int(ema["updates"])
+
+    # --- weight average ------------------------------------------------------------------------------
+    def on_train_batch_end(self, outputs, batch, batch_idx) -> None:
+        if self.ema_decay <= 0:
+            return
+        params = [p.detach() for p in self.net.parameters()]
+        if self._ema is None:
+            self._ema = [p.clone() for p in params]
+        # Short memory early on (as timm's and diffusion_policy's EMA warm up), ema_decay once past ~200 steps.
+        decay = min(self.ema_decay, (1.0 + self._ema_updates) / (10.0 + self._ema_updates))
+        with torch.no_grad():
+            for avg, p in zip(self._ema, params):
+                avg.lerp_(p, 1.0 - decay)
+        self._ema_updates += 1
+
+    @contextmanager
+    def averaged(self) -> Iterator[None]:
+        """Run the block with the averaged weights in the net (a no-op without an average)."""
+        if self._ema is None or self._ema_swapped:
+            yield
+            return
+        self._swap()
+        try:
+            yield
+        finally:
+            self._swap()
+
+    def _swap(self) -> None:
+        with torch.no_grad():
+            for avg, p in zip(self._ema, self.net.parameters()):
+                held = p.detach().clone()
+                p.copy_(avg)
+                avg.copy_(held)
+        self._ema_swapped = not self._ema_swapped
+
+    def on_validation_epoch_start(self) -> None:
+        if self._ema is not None and not self._ema_swapped:
+            self._swap()
+
+    def on_validation_epoch_end(self) -> None:
+        if self._ema_swapped:
+            self._swap()
 
     # --- data hooks ------------------------------------------------------------------------------
     def set_bounds(self, bounds: np.ndarray) -> None:

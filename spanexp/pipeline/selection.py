@@ -9,8 +9,9 @@ from __future__ import annotations
 
 import os
 import time
+from contextlib import contextmanager
 from pathlib import Path
-from typing import Any, Optional
+from typing import Any, Iterator, Optional
 
 import numpy as np
 from lightning.pytorch.callbacks import Callback
@@ -21,6 +22,18 @@ from ..sim.situation import Situation
 from ..sim.tasks import TaskSpec, Trial
 
 SELECTED = "selected.ckpt"
+SELECTED_RAW = "selected_raw.ckpt"  # with model.ema_decay > 0: the best checkpoint of the raw (not averaged) weights
+
+
+@contextmanager
+def _nothing() -> Iterator[None]:
+    yield
+
+
+def _save(trainer, path: Path) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    trainer.save_checkpoint(tmp)
+    os.replace(tmp, path)
 
 
 class ClosedLoopSelection(Callback):
@@ -34,6 +47,8 @@ class ClosedLoopSelection(Callback):
         self.every, self.start, self.seed = every_n_epochs, start_epoch, seed
         self.input_mix, self.precision = input_mix, precision
         self.best: Optional[tuple[float, float]] = None
+        self.best_raw: Optional[tuple[float, float]] = None
+        self._raw_success = 0.0
         self.history: list[dict[str, Any]] = []
         self.seconds = 0.0
         self._env = None
@@ -46,18 +61,29 @@ class ClosedLoopSelection(Callback):
         if not self._due(epoch) or getattr(pl_module.net, "stage", 0) == 1:
             return
         start = time.perf_counter()
-        success = self.rollouts(pl_module)
         loss = float(trainer.callback_metrics.get("train/loss", float("nan")))
+        averaged = getattr(pl_module, "_ema", None) is not None
+        if averaged:  # the raw weights too, side by side, so a user sees what the average buys
+            self._select_raw(trainer, pl_module, epoch, loss)
+        with pl_module.averaged() if averaged else _nothing():
+            success = self.rollouts(pl_module)
+            self.history.append({"epoch": epoch, "success": success, "train_loss": loss})
+            if averaged:
+                self.history[-1]["success_raw"] = self._raw_success
+            pl_module.log("select/success", success, on_epoch=True)
+            score = (success, -loss)
+            if self.best is None or score > self.best:
+                self.best = score
+                _save(trainer, self.path)
+                self.history[-1]["selected"] = True
         self.seconds += time.perf_counter() - start
-        self.history.append({"epoch": epoch, "success": success, "train_loss": loss})
-        pl_module.log("select/success", success, on_epoch=True)
-        score = (success, -loss)
-        if self.best is None or score > self.best:
-            self.best = score
-            tmp = self.path.with_name(f".{self.path.name}.tmp")
-            trainer.save_checkpoint(tmp)
-            os.replace(tmp, self.path)
-            self.history[-1]["selected"] = True
+
+    def _select_raw(self, trainer, pl_module, epoch: int, loss: float) -> None:
+        self._raw_success = self.rollouts(pl_module)
+        score = (self._raw_success, -loss)
+        if self.best_raw is None or score > self.best_raw:
+            self.best_raw = score
+            _save(trainer, self.path.with_name(SELECTED_RAW))
 
     def rollouts(self, pl_module) -> float:
         from ..policy.model_policy import ModelPolicy
@@ -75,13 +101,20 @@ class ClosedLoopSelection(Callback):
         return ok / len(self.trials)
 
     def state_dict(self) -> dict[str, Any]:
-        return {"best": list(self.best) if self.best else None, "history": self.history, "seconds": self.seconds}
+        state = {"best": list(self.best) if self.best else None, "history": self.history, "seconds": self.seconds}
+        if self.best_raw is not None:
+            state["best_raw"] = list(self.best_raw)
+        return state
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         self.best = tuple(state["best"]) if state.get("best") else None
+        self.best_raw = tuple(state["best_raw"]) if state.get("best_raw") else None
         self.history = list(state.get("history", []))
         self.seconds = float(state.get("seconds", 0.0))
 
     def summary(self) -> dict[str, Any]:
-        return {"history": self.history, "best": list(self.best) if self.best else None,
-                "seconds": round(self.seconds, 2), "trials_per_check": len(self.trials)}
+        summary = {"history": self.history, "best": list(self.best) if self.best else None,
+                   "seconds": round(self.seconds, 2), "trials_per_check": len(self.trials)}
+        if self.best_raw is not None:
+            summary["best_raw"] = list(self.best_raw)
+        return summary

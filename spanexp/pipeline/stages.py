@@ -51,7 +51,10 @@ def train_key(cfg: DictConfig, dataset: ds.Dataset) -> dict:
     selection = specs.plain(cfg.get("selection")) or {}
     if selection.get("every_n_epochs", 0) > 0 and "eval" in cfg:  # selection rolls out like evaluation does
         selection = dict(selection, input_mix=cfg.eval.input_mix, precision=cfg.eval.precision)
-    return {"format": TRAIN_FORMAT, "dataset": dataset.manifest["key"], "model": specs.plain(cfg.model),
+    model = specs.plain(cfg.model)
+    if not model.get("ema_decay"):  # off: the key of trainings made before the option existed
+        model.pop("ema_decay", None)
+    return {"format": TRAIN_FORMAT, "dataset": dataset.manifest["key"], "model": model,
             "data": specs.plain(cfg.data), "augmentation": specs.plain(cfg.augmentation), "trainer": trainer,
             "selection": selection, "seed": cfg.seed}
 

@@ -114,7 +114,8 @@ def train(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progre
                 shutil.copyfile(selection.path, tmp)
                 chosen = f"selected (closed-loop success {selection.best[0]:.2f})"
             else:
-                trainer.save_checkpoint(tmp)
+                with module.averaged():
+                    trainer.save_checkpoint(tmp)
         metrics = {k: float(v) for k, v in trainer.callback_metrics.items()}
         from ..models.registry import load_checkpoint
         from .figures import training_figures
