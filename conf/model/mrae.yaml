@@ -11,6 +11,7 @@ alpha: 0.0
 image_weight: 1.0
 joint_weight: 1.0
 lr: 1.0e-3
+ema_decay: ${oc.select:task.ema_decay,0.0}   # weight average for selection and model.ckpt (0 = off; task=pick_place: 0.995)
 initial_state: learned    # (h0, c0) learnt (our choice; the paper is silent, EIPL starts from zeros: `zero`). From
                            # zeros every net mispredicted its first step (results/README.md, session 3)
 chunk: 0

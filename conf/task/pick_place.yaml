@@ -14,6 +14,9 @@ joint_noise: 0.3          # augmentation=default's joint-input noise for this ta
 max_epochs: 300           # trainer=default's epochs for this task (picking keeps 150): its 27 demos were still being fitted
                           # at 150 (training loss falling ~8% per 10 epochs); 300 did better at both development seeds
                           # (mean of 8 cells 50.5 against 35.8%; results/README.md, session 8)
+ema_decay: 0.995         # model.ema_decay for this task (picking keeps 0, off): selection and model.ckpt use a moving average of
+                          # the weights (~200 steps). Against the raw weights of the same two development trainings, on the
+                          # same trials: mean of 8 cells 45.7 against 41.2%, 6 cells better (results/README.md, session 14)
 positions: [A, B, C, D, E]
 taught: [A, C, E]
 places: [A, B, C, D, E]
