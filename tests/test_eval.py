@@ -180,7 +180,7 @@ def test_weight_average_is_selected_and_the_raw_weights_are_kept_beside_it(compo
     from spanexp import io
     from spanexp.pipeline.selection import SELECTED_RAW
 
-    tiny = ["task.demos.per_position=1", "trainer=smoke", "preview=false", "logger=none", "+model.ema_decay=0.9",
+    tiny = ["task.demos.per_position=1", "trainer=smoke", "preview=false", "logger=none", "model.ema_decay=0.9",
             "selection.every_n_epochs=1", "selection.start_epoch=1", "selection.trials_per_position=1"]
     cfg = compose_cfg("run", tiny)
     final = stages.train_stage(cfg, progress=False)
@@ -189,7 +189,7 @@ def test_weight_average_is_selected_and_the_raw_weights_are_kept_beside_it(compo
     assert all(0.0 <= h["success_raw"] <= 1.0 for h in history)  # the raw weights rolled out at every check
     assert (final.parent / SELECTED_RAW).is_file()
     key = stages.train_key(compose_cfg("run", [*tiny[:-4]]), stages.collect_stage(cfg, progress=False))
-    off = stages.train_key(compose_cfg("run", [*tiny[:-4], "+model.ema_decay=0"]),
+    off = stages.train_key(compose_cfg("run", [*tiny[:-4], "model.ema_decay=0"]),
                            stages.collect_stage(cfg, progress=False))
     assert key == off and "ema_decay" not in key["model"]  # off keeps the keys of earlier trainings
     # without selection model.ckpt holds the average, and last.ckpt the raw weights and the average

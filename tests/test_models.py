@@ -193,7 +193,7 @@ def test_cosine_lr_schedule_falls_to_one_percent_and_bad_name_fails(compose_cfg,
 
 
 def test_weight_average_follows_the_weights_swaps_back_and_survives_a_resume(compose_cfg, synthetic, tmp_path):
-    cfg = model_cfg(compose_cfg, "span", "+model.ema_decay=0.9", "model.net.k=2", "model.net.hidden=8")
+    cfg = model_cfg(compose_cfg, "span", "model.ema_decay=0.9", "model.net.k=2", "model.net.hidden=8")
     module, trainer = tiny_fit(cfg, synthetic, tmp_path, epochs=3, batches=2)
     assert module._ema_updates == 6
     raw = [p.detach().clone() for p in module.net.parameters()]
@@ -210,7 +210,7 @@ def test_weight_average_follows_the_weights_swaps_back_and_survives_a_resume(com
     for a, b in zip(resumed._ema, averaged):
         torch.testing.assert_close(a, b)
     with pytest.raises(ValueError, match="ema_decay"):
-        build_module(model_cfg(compose_cfg, "span", "+model.ema_decay=1.0"))
+        build_module(model_cfg(compose_cfg, "span", "model.ema_decay=1.0"))
 
 
 def test_weight_average_is_a_two_point_lerp():
