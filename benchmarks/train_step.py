@@ -97,7 +97,7 @@ def _module():
     from spanexp.models.registry import build_module
 
     cfg = OmegaConf.load(ROOT / "conf/model/span.yaml")
-    cfg.net.joint_dim, cfg.net.image_size, cfg.net.k, cfg.alpha = 8, 64, 5, 1.0
+    cfg.net.joint_dim, cfg.net.image_size, cfg.net.k, cfg.alpha, cfg.ema_decay = 8, 64, 5, 1.0, 0.0
     return build_module(OmegaConf.to_container(cfg))
 
 

@@ -227,3 +227,17 @@ def test_weight_average_is_a_two_point_lerp():
     module.on_train_batch_end(None, None, 1)  # decay min(0.5, 2/11): the average moves 9/11 of the way
     for avg, w in zip(module._ema, first):
         torch.testing.assert_close(avg, w + 9.0 / 11.0)
+
+
+def test_the_training_benchmark_builds_spans_default_config():
+    """benchmarks/train_step.py reads conf/model/span.yaml unresolved and fills in what the task would;
+    a new interpolated option there must be filled in too, or the benchmark breaks outside the test run."""
+    import importlib.util
+
+    from tests.conftest import ROOT
+
+    spec = importlib.util.spec_from_file_location("train_step", ROOT / "benchmarks" / "train_step.py")
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    module = bench._module()
+    assert module.net.k == 5 and module.ema_decay == 0.0
