@@ -95,6 +95,10 @@ class SequenceModule(L.LightningModule):
                 avg.lerp_(p, 1.0 - decay)
         self._ema_updates += 1
 
+    @property
+    def has_average(self) -> bool:
+        return self._ema is not None
+
     @contextmanager
     def averaged(self) -> Iterator[None]:
         """Run the block with the averaged weights in the net (a no-op without an average)."""

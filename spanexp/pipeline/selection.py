@@ -9,9 +9,8 @@ from __future__ import annotations
 
 import os
 import time
-from contextlib import contextmanager
 from pathlib import Path
-from typing import Any, Iterator, Optional
+from typing import Any, Optional
 
 import numpy as np
 from lightning.pytorch.callbacks import Callback
@@ -23,11 +22,6 @@ from ..sim.tasks import TaskSpec, Trial
 
 SELECTED = "selected.ckpt"
 SELECTED_RAW = "selected_raw.ckpt"  # with model.ema_decay > 0: the best checkpoint of the raw (not averaged) weights
-
-
-@contextmanager
-def _nothing() -> Iterator[None]:
-    yield
 
 
 def _save(trainer, path: Path) -> None:
@@ -48,7 +42,6 @@ class ClosedLoopSelection(Callback):
         self.input_mix, self.precision = input_mix, precision
         self.best: Optional[tuple[float, float]] = None
         self.best_raw: Optional[tuple[float, float]] = None
-        self._raw_success = 0.0
         self.history: list[dict[str, Any]] = []
         self.seconds = 0.0
         self._env = None
@@ -62,14 +55,13 @@ class ClosedLoopSelection(Callback):
             return
         start = time.perf_counter()
         loss = float(trainer.callback_metrics.get("train/loss", float("nan")))
-        averaged = getattr(pl_module, "_ema", None) is not None
-        if averaged:  # the raw weights too, side by side, so a user sees what the average buys
-            self._select_raw(trainer, pl_module, epoch, loss)
-        with pl_module.averaged() if averaged else _nothing():
+        # With a weight average the raw weights are rolled out too, so a user sees what the average buys.
+        raw = self._select_raw(trainer, pl_module, loss) if pl_module.has_average else None
+        with pl_module.averaged():
             success = self.rollouts(pl_module)
             self.history.append({"epoch": epoch, "success": success, "train_loss": loss})
-            if averaged:
-                self.history[-1]["success_raw"] = self._raw_success
+            if raw is not None:
+                self.history[-1]["success_raw"] = raw
             pl_module.log("select/success", success, on_epoch=True)
             score = (success, -loss)
             if self.best is None or score > self.best:
@@ -78,12 +70,13 @@ class ClosedLoopSelection(Callback):
                 self.history[-1]["selected"] = True
         self.seconds += time.perf_counter() - start
 
-    def _select_raw(self, trainer, pl_module, epoch: int, loss: float) -> None:
-        self._raw_success = self.rollouts(pl_module)
-        score = (self._raw_success, -loss)
+    def _select_raw(self, trainer, pl_module, loss: float) -> float:
+        success = self.rollouts(pl_module)
+        score = (success, -loss)
         if self.best_raw is None or score > self.best_raw:
             self.best_raw = score
             _save(trainer, self.path.with_name(SELECTED_RAW))
+        return success
 
     def rollouts(self, pl_module) -> float:
         from ..policy.model_policy import ModelPolicy
