@@ -192,6 +192,16 @@ def test_weight_average_is_selected_and_the_raw_weights_are_kept_beside_it(compo
     off = stages.train_key(compose_cfg("run", [*tiny[:-4], "model.ema_decay=0"]),
                            stages.collect_stage(cfg, progress=False))
     assert key == off and "ema_decay" not in key["model"]  # off keeps the keys of earlier trainings
+    # the raw weights' rollouts can be skipped; they are a diagnostic, so the training key stays the same
+    skip = compose_cfg("run", [*tiny, "selection.raw_rollouts=false", "seed=1"])
+    final_skip = stages.train_stage(skip, progress=False)
+    summary = io.read_json(final_skip.parent / "train.json")["selection"]
+    assert [h["epoch"] for h in summary["history"]] == [1, 2] and "best_raw" not in summary
+    assert all("success_raw" not in h for h in summary["history"]) and not (final_skip.parent / SELECTED_RAW).exists()
+    assert stages.train_key(skip, stages.collect_stage(skip, progress=False)) == stages.train_key(
+        compose_cfg("run", [*tiny, "seed=1"]), stages.collect_stage(skip, progress=False))
+    with pytest.raises(ValueError, match="selection.raw_rollouts"):
+        stages.train_stage(compose_cfg("run", [*tiny, "selection.raw_rollouts=sometimes", "seed=2"]), progress=False)
     # without selection model.ckpt holds the average, and last.ckpt the raw weights and the average
     plain = compose_cfg("run", [*tiny[:5], "selection=off"])
     final = stages.train_stage(plain, progress=False)

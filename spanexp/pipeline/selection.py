@@ -33,13 +33,13 @@ def _save(trainer, path: Path) -> None:
 class ClosedLoopSelection(Callback):
     def __init__(self, task: TaskSpec, situation: Situation, taught: list[str], path: Path, every_n_epochs: int = 10,
                  start_epoch: int = 20, trials_per_position: int = 2, seed: int = 50000, input_mix: float = 1.0,
-                 precision: str = "bf16"):
+                 precision: str = "bf16", raw_rollouts: bool = True):
         self.task, self.situation, self.path = task, situation, Path(path)
         slots = layout.resolve_all(taught)
         self.trials = [Trial(b, p) for b in slots for p in (slots if task.with_sheet else [None])
                        for _ in range(trials_per_position)]
         self.every, self.start, self.seed = every_n_epochs, start_epoch, seed
-        self.input_mix, self.precision = input_mix, precision
+        self.input_mix, self.precision, self.raw_rollouts = input_mix, precision, raw_rollouts
         self.best: Optional[tuple[float, float]] = None
         self.best_raw: Optional[tuple[float, float]] = None
         self.history: list[dict[str, Any]] = []
@@ -56,7 +56,7 @@ class ClosedLoopSelection(Callback):
         start = time.perf_counter()
         loss = float(trainer.callback_metrics.get("train/loss", float("nan")))
         # With a weight average the raw weights are rolled out too, so a user sees what the average buys.
-        raw = self._select_raw(trainer, pl_module, loss) if pl_module.has_average else None
+        raw = self._select_raw(trainer, pl_module, loss) if pl_module.has_average and self.raw_rollouts else None
         with pl_module.averaged():
             success = self.rollouts(pl_module)
             self.history.append({"epoch": epoch, "success": success, "train_loss": loss})

@@ -49,6 +49,7 @@ def train_key(cfg: DictConfig, dataset: ds.Dataset) -> dict:
     trainer = {k: v for k, v in specs.plain(cfg.trainer).items() if k not in ("enable_progress_bar", "threads",
                                                                              "log_every_n_steps")}
     selection = specs.plain(cfg.get("selection")) or {}
+    selection.pop("raw_rollouts", None)  # a diagnostic beside the selection: it changes neither weights nor choice
     if selection.get("every_n_epochs", 0) > 0 and "eval" in cfg:  # selection rolls out like evaluation does
         selection = dict(selection, input_mix=cfg.eval.input_mix, precision=cfg.eval.precision)
     model = specs.plain(cfg.model)

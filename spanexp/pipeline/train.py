@@ -144,9 +144,14 @@ def _selection(cfg: DictConfig, run_dir: Path):
         return None
     from .selection import SELECTED, ClosedLoopSelection
 
+    raw = sel.get("raw_rollouts", True)
+    if not isinstance(raw, bool):
+        raise ValueError(f"selection.raw_rollouts={raw!r}: give true (also roll out the raw weights beside the "
+                         "average) or false (skip them)")
     return ClosedLoopSelection(
         specs.task_spec(cfg.task), specs.situation(cfg[specs.demo_situation_key(cfg)]), [s.label for s in specs.positions(cfg.task.taught, "task.taught")],
         run_dir / SELECTED, every_n_epochs=int(sel.every_n_epochs), start_epoch=int(sel.start_epoch),
         trials_per_position=int(sel.trials_per_position), seed=int(sel.seed),
         input_mix=float(cfg.eval.input_mix) if "eval" in cfg else 1.0,
-        precision=str(cfg.eval.precision) if "eval" in cfg else "bf16")
+        precision=str(cfg.eval.precision) if "eval" in cfg else "bf16",
+        raw_rollouts=raw)
