@@ -31,6 +31,8 @@ def test_expert_scores_and_holding_still_does_not(compose_cfg):
     assert (path.parent / "rollout_A.mp4").stat().st_size > 1000 and (path.parent / "attention_strip.png").is_file()
     held, _ = stages.eval_stage(compose_cfg("eval", ["policy=hold", *QUICK]), progress=False)
     assert held["success_rate"]["all"] == 0.0
+    assert result["outcomes"] == {"success": 10} and held["outcomes"] == {"not_lifted": 10}  # how each trial ended
+    assert all(t["max_lift_m"] > 0.03 for t in result["trials"]) and all(t["max_lift_m"] < 0.01 for t in held["trials"])
 
 
 def test_pick_place_categories(compose_cfg):
@@ -41,6 +43,22 @@ def test_pick_place_categories(compose_cfg):
     assert len(result["trials"]) == 4
     assert {"taught_to_taught", "taught_to_untaught", "untaught_to_taught", "untaught_to_untaught"} <= set(rates)
     assert rates["all"] == 1.0
+    assert result["outcomes"] == {"success": 4} and all(t["sheet_offset_m"] < 0.035 for t in result["trials"])
+
+
+def test_trial_outcome_says_where_a_pick_and_place_failed():
+    from spanexp.eval.outcome import classify
+
+    rest, up = 0.031, 0.031 + 0.08  # the block's centre resting on the table and carried 8 cm up
+    path = lambda *zs_xy: np.array([[x, y, z] for z, x, y in zs_xy])  # noqa: E731
+    sheet = np.array([0.6, 0.1])
+    assert classify(path((rest, 0.5, 0.0), (rest, 0.51, 0.0)), False, sheet)["outcome"] == "not_lifted"
+    off = classify(path((rest, 0.5, 0.0), (up, 0.55, 0.05), (rest, 0.6, 0.2)), False, sheet)
+    assert off["outcome"] == "off_sheet" and off["sheet_offset_m"] == pytest.approx(0.1)
+    held = classify(path((rest, 0.5, 0.0), (up, 0.6, 0.1), (rest + 0.002, 0.61, 0.1)), False, sheet)
+    assert held["outcome"] == "on_sheet_not_released" and held["max_lift_m"] == pytest.approx(0.08)
+    assert classify(path((rest, 0.5, 0.0), (up, 0.6, 0.1), (rest, 0.6, 0.1)), True, sheet)["outcome"] == "success"
+    assert classify(path((rest, 0.5, 0.0), (up, 0.5, 0.0), (rest, 0.5, 0.0)), False)["outcome"] == "dropped"
 
 
 def test_model_job_is_cached_and_trains_once_over_situations(compose_cfg, tmp_path):

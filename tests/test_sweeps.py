@@ -193,10 +193,17 @@ def test_place_grid_shows_each_block_place_combination(tmp_path):
     (tmp_path / "j").mkdir()
     (tmp_path / "j" / "result.json").write_text(json.dumps(r))
     df = agg.trials_frame(agg.find_results([tmp_path])[0])
+    assert agg.outcomes_table(df).empty  # results made before outcomes were recorded have none
     grid = agg.place_grids(df)["default"]
     assert grid.loc["A", "A"] == 100.0 and grid.loc["A", "E"] == 0.0 and grid.loc["B", "A"] == 0.0
     figs = agg.write_figures(df, tmp_path / "figures")
     assert figs["place_grid"].stat().st_size > 1000
+    for t, end in zip(trials, ["success", "off_sheet", "not_lifted"] * 2):
+        t["outcome"] = end
+    (tmp_path / "j" / "result.json").write_text(json.dumps(r))
+    ends = agg.outcomes_table(agg.trials_frame(agg.find_results([tmp_path])[0])).set_index("block_position")
+    assert ends.loc["all", "n"] == 6 and ends.loc["A", "success_%"] == 50.0 and ends.loc["A", "off_sheet_%"] == 50.0
+    assert ends.loc["B", "not_lifted_%"] == 100.0 and "dropped_%" not in ends
 
 
 def _fixture_results(root: Path, extra: tuple = ()) -> None:

@@ -15,6 +15,7 @@ import numpy as np
 import pandas as pd
 
 from .. import io
+from ..eval import outcome
 from ..eval.metrics import normal_halfwidth, wilson
 from . import paper
 
@@ -64,6 +65,7 @@ def trials_frame(results: list[dict]) -> pd.DataFrame:
                          "place_taught": t.get("place_taught"), "success": bool(t["success"]),
                          "distance_px": (t.get("attention") or {}).get("mean_object_distance_px"),
                          "jitter_px": (t.get("attention") or {}).get("mean_jitter_px"),
+                         "outcome": t.get("outcome"), "sheet_offset_m": t.get("sheet_offset_m"),
                          "labelled": t["block_position"] in "ABCDE" and len(t["block_position"]) == 1})
     return pd.DataFrame(rows)
 
@@ -170,7 +172,24 @@ def genmap_table(df: pd.DataFrame) -> pd.DataFrame:
     return g.rename(columns={"sum": "k", "count": "n", "block_offset": "offset_cm"})
 
 
-TABLES = {"table1": table1, "table2": table2, "table3": table3, "alpha": alpha_table, "genmap": genmap_table}
+def outcomes_table(df: pd.DataFrame) -> pd.DataFrame:
+    """How the trials ended (eval/outcome.py), per task, model, situation and block position, in
+    % of trials: where a policy fails, not only how often. Results made before outcomes were
+    recorded have none and are left out."""
+    if "outcome" not in df or df.outcome.isna().all():
+        return pd.DataFrame()
+    d = _paper_alpha(df[df.outcome.notna() & df.labelled])
+    rows = []
+    for keys, m in d.groupby(["task", "model", "situation", "seed"], sort=False, dropna=False):
+        for block, b in [("all", m), *sorted(m.groupby("block_position"))]:
+            shares = b.outcome.value_counts(normalize=True)
+            rows.append({**dict(zip(["task", "model", "situation", "seed"], keys)), "block_position": block,
+                         **{f"{name}_%": 100 * float(shares.get(name, 0.0)) for name in outcome.OUTCOMES
+                            if name in set(d.outcome)}, "n": len(b)})
+    return pd.DataFrame(rows)
+
+
+TABLES = {"table1": table1, "table2": table2, "table3": table3, "alpha": alpha_table, "genmap": genmap_table, "outcomes": outcomes_table}
 
 
 def table_names(names: Optional[Iterable[str]]) -> list[str]:

@@ -20,6 +20,7 @@ class TrialResult:
     objects_px: Optional[np.ndarray] = None  # [T, M, 2] task objects in the image
     block_pos: Optional[np.ndarray] = None  # [T, 3] the block in the world (analysis only)
     attention: Optional[dict] = None
+    sheet_xy: Optional[np.ndarray] = None  # pick-and-place: the sheet's centre (analysis only)
 
 
 def run_trial(env: IiwaEnv, policy, trial: Trial, seed: int, record: bool = False,
@@ -42,7 +43,8 @@ def run_trial(env: IiwaEnv, policy, trial: Trial, seed: int, record: bool = Fals
         infos.append(dict(policy.info))
         ts = env.step(action)
     result = TrialResult(env.success(), np.stack(frames) if record else None, np.stack(joints),
-                         objects_px=np.stack(objects), block_pos=np.stack(blocks))
+                         objects_px=np.stack(objects), block_pos=np.stack(blocks),
+                         sheet_xy=env.task.sheet_xy.copy() if env.spec.with_sheet else None)
     if infos and infos[0]:
         result.info = {k: np.stack([i[k] for i in infos]) for k in infos[0]}
     if points_to_px is not None and "enc_points" in result.info:

@@ -12,6 +12,7 @@ from omegaconf import DictConfig
 from tqdm import tqdm
 
 from .. import io
+from ..eval import outcome
 from ..eval import protocol as proto
 from ..eval.rollout import run_trial
 from ..sim.env import make_env
@@ -123,6 +124,7 @@ def _evaluate(cfg: DictConfig, ckpt: Optional[Path], out_dir: Path, extra: dict,
                "taught": protocol.is_taught(trial.block), "success": bool(res.success)}
         if trial.place is not None:
             rec.update(place_position=trial.place.label, place_taught=protocol.is_taught(trial.place))
+        rec.update(outcome.classify(res.block_pos, res.success, res.sheet_xy))
         if res.attention is not None:
             rec["attention"] = res.attention
         records.append(rec)
@@ -231,6 +233,7 @@ def _result(cfg, ckpt, records, rates, intervals, seconds, figures, extra) -> di
         "interval_method": "Wilson score interval (99%); normal_halfwidth = the paper's normal approximation "
                            "z*sqrt(p(1-p)/n), z = 2.576",
         "per_position": proto.per_position(records),
+        "outcomes": outcome.counts(records),
         "attention": attention,
         "timings": {"eval_seconds": round(seconds, 2), **extra.get("timings", {})},
         "figures": figures,
