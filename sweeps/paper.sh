@@ -8,7 +8,8 @@
 # cores two 1-thread trainings do ~1.25x the work of one 2-thread training
 # (benchmarks/parallel_jobs.py). The units, longest first: Table III (its one training is ~46%
 # of the work), Table I, the alpha sweep one value at a time, then what reuses Table I's
-# trainings (Table II, the genmap, alpha=paper). Each unit's output goes to
+# trainings (Table II, the genmap one model at a time, so that the queue's tail is ~2-min units
+# that both slots share, alpha=paper). Each unit's output goes to
 # multirun/logs/<unit>.log (follow it with `tail -f`).
 # SPANEXP_PAPER_JOBS=1 runs the sweeps one after another at 2 threads instead. The thread count
 # changes the floating-point order, so a 1-thread training is another draw than a 2-thread one,
@@ -19,7 +20,8 @@ RUN=${SPANEXP_RUN:-spanexp-run}
 AGG=${SPANEXP_AGGREGATE:-spanexp-aggregate}
 JOBS=${SPANEXP_PAPER_JOBS:-2}
 LOGS=${SPANEXP_ROOT:-.}/multirun/logs
-UNITS=(table3 table1 "alpha alpha=zero" "alpha alpha=low" "alpha alpha=high" table2 genmap "alpha alpha=paper")
+UNITS=(table3 table1 "alpha alpha=zero" "alpha alpha=low" "alpha alpha=high" table2
+       "genmap model=softmax_lstm" "genmap model=dsae_lstm" "genmap model=mrae" "genmap model=span" "alpha alpha=paper")
 
 run_unit() {  # run_unit "<sweep> [its overrides]" <extra overrides>...
   local unit=($1); shift

@@ -270,16 +270,16 @@ def test_paper_sh_runs_every_unit_two_at_a_time_and_reports_a_failed_one(tmp_pat
     assert done.returncode == 0, done.stderr
     calls = (tmp_path / "calls.txt").read_text().splitlines()
     units = sorted(re.sub(r" threads=one seed=3$", "", c) for c in calls)
-    assert units == sorted(["-cd sweeps -cn table3", "-cd sweeps -cn table1", "-cd sweeps -cn table2",
-                            "-cd sweeps -cn genmap"] + [f"-cd sweeps -cn alpha alpha={a}" for a in
-                                                       ("zero", "low", "high", "paper")])
+    assert units == sorted(["-cd sweeps -cn table3", "-cd sweeps -cn table1", "-cd sweeps -cn table2"]
+                           + [f"-cd sweeps -cn genmap model={m}" for m in ("softmax_lstm", "dsae_lstm", "mrae", "span")]
+                           + [f"-cd sweeps -cn alpha alpha={a}" for a in ("zero", "low", "high", "paper")])
     assert all(c.endswith("threads=one seed=3") for c in calls)
     assert (tmp_path / "multirun" / "logs" / "alpha_alpha=zero.log").is_file()
 
     (tmp_path / "calls.txt").unlink()
     failed = _paper_sh(tmp_path, {"FAIL_GENMAP": "1"})
     assert failed.returncode == 1 and "FAILED genmap" in failed.stderr and "run the same command again" in failed.stderr
-    assert len((tmp_path / "calls.txt").read_text().splitlines()) == 8  # the other units still ran
+    assert len((tmp_path / "calls.txt").read_text().splitlines()) == 11  # the other units still ran
 
     (tmp_path / "calls.txt").unlink()
     one = _paper_sh(tmp_path, {"SPANEXP_PAPER_JOBS": "1"})
