@@ -55,10 +55,14 @@ def test_trial_outcome_says_where_a_pick_and_place_failed():
     assert classify(path((rest, 0.5, 0.0), (rest, 0.51, 0.0)), False, sheet)["outcome"] == "not_lifted"
     off = classify(path((rest, 0.5, 0.0), (up, 0.55, 0.05), (rest, 0.6, 0.2)), False, sheet)
     assert off["outcome"] == "off_sheet" and off["sheet_offset_m"] == pytest.approx(0.1)
+    assert off["sheet_dxy_m"] == pytest.approx([0.0, 0.1]) and off["lift_step"] == 1
+    late = classify(path((rest, 0.5, 0.0), (rest, 0.5, 0.0), (up, 0.55, 0.05)), False, sheet)
+    assert late["outcome"] == "carried_at_end" and late["lift_step"] == 2
     held = classify(path((rest, 0.5, 0.0), (up, 0.6, 0.1), (rest + 0.002, 0.61, 0.1)), False, sheet)
     assert held["outcome"] == "on_sheet_not_released" and held["max_lift_m"] == pytest.approx(0.08)
     assert classify(path((rest, 0.5, 0.0), (up, 0.6, 0.1), (rest, 0.6, 0.1)), True, sheet)["outcome"] == "success"
     assert classify(path((rest, 0.5, 0.0), (up, 0.5, 0.0), (rest, 0.5, 0.0)), False)["outcome"] == "dropped"
+    assert classify(path((rest, 0.5, 0.0), (rest, 0.5, 0.0)), False)["lift_step"] is None
 
 
 def test_model_job_is_cached_and_trains_once_over_situations(compose_cfg, tmp_path):

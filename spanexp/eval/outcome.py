@@ -1,9 +1,11 @@
 """How a trial ended, from the block's path: where a policy fails, not only whether.
 
 A success rate says nothing of *why* pick-and-place fails; the block's trajectory does: it was
-never lifted (approach or grasp), lifted but set down or dropped off the sheet (transport or
-place), or it ended on the sheet but the task's end state was not met (still held, not at rest,
-gripper not opened). The grasp threshold is the picking task's success threshold.
+never lifted (approach or grasp), still carried when the episode ended (too slow), set down off
+the sheet (transport or place: `sheet_dxy_m` says which way), or it ended on the sheet but the
+task's end state was not met (still held, not at rest, gripper not opened). The lift threshold is
+the picking task's success height; `lift_step`, the first step above it, compares a policy's
+timing with the expert's.
 """
 from __future__ import annotations
 
@@ -14,29 +16,36 @@ import numpy as np
 from ..sim import layout
 
 LIFT_M = 0.03  # the picking task's success height (sim/tasks.py)
-OUTCOMES = ("success", "not_lifted", "dropped", "off_sheet", "on_sheet_not_released")
+RESTING_M = 0.01  # the pick-and-place task's "resting" bound (sim/tasks.py)
+OUTCOMES = ("success", "not_lifted", "dropped", "carried_at_end", "off_sheet", "on_sheet_not_released")
 
 
 def classify(block_pos: np.ndarray, success: bool, sheet_xy: Optional[np.ndarray] = None) -> dict:
-    """block_pos [T, 3] (world, m) -> {outcome, max_lift_m[, sheet_offset_m]} for one trial.
+    """block_pos [T, 3] (world, m) -> {outcome, max_lift_m, lift_step[, sheet_offset_m, sheet_dxy_m]}.
 
     Picking: success | not_lifted | dropped (lifted, then not held at the end).
-    Pick-and-place: success | not_lifted | off_sheet | on_sheet_not_released.
+    Pick-and-place: success | not_lifted | carried_at_end (off the sheet, still in the air) |
+    off_sheet (set down off it) | on_sheet_not_released.
     """
-    lift = np.asarray(block_pos, dtype=np.float64)[:, 2] - layout.BLOCK_HALF[2]
-    out = {"max_lift_m": round(float(lift.max()), 4)}
+    path = np.asarray(block_pos, dtype=np.float64)
+    lift = path[:, 2] - layout.BLOCK_HALF[2]
+    above = np.flatnonzero(lift >= LIFT_M)
+    out: dict = {"max_lift_m": round(float(lift.max()), 4), "lift_step": int(above[0]) if above.size else None}
     if sheet_xy is not None:
-        dx, dy = np.abs(np.asarray(block_pos, dtype=np.float64)[-1, :2] - np.asarray(sheet_xy, dtype=np.float64))
-        out["sheet_offset_m"] = round(float(np.hypot(dx, dy)), 4)
-        on_sheet = dx < layout.SHEET_HALF[0] and dy < layout.SHEET_HALF[1]
+        dxy = path[-1, :2] - np.asarray(sheet_xy, dtype=np.float64)
+        out["sheet_offset_m"] = round(float(np.hypot(*dxy)), 4)
+        out["sheet_dxy_m"] = [round(float(v), 4) for v in dxy]
+        on_sheet = abs(dxy[0]) < layout.SHEET_HALF[0] and abs(dxy[1]) < layout.SHEET_HALF[1]
     if success:
         out["outcome"] = "success"
-    elif out["max_lift_m"] < LIFT_M:
+    elif not above.size:
         out["outcome"] = "not_lifted"
     elif sheet_xy is None:
         out["outcome"] = "dropped"
+    elif on_sheet:
+        out["outcome"] = "on_sheet_not_released"
     else:
-        out["outcome"] = "on_sheet_not_released" if on_sheet else "off_sheet"
+        out["outcome"] = "carried_at_end" if lift[-1] >= RESTING_M else "off_sheet"
     return out
 
 
