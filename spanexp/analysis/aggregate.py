@@ -180,7 +180,9 @@ def outcomes_table(df: pd.DataFrame) -> pd.DataFrame:
         return pd.DataFrame()
     d = _paper_alpha(df[df.outcome.notna() & df.labelled])
     rows = []
-    for keys, m in d.groupby(["task", "model", "situation", "seed"], sort=False, dropna=False):
+    groups = d.groupby(["task", "model", "situation", "seed"], sort=False, dropna=False)
+    order = {name: i for i, name in enumerate(PAPER_SITUATIONS)}  # the paper's order, other situations after
+    for keys, m in sorted(groups, key=lambda g: (g[0][0], g[0][1], order.get(g[0][2], len(order)), str(g[0][3]))):
         for block, b in [("all", m), *sorted(m.groupby("block_position"))]:
             shares = b.outcome.value_counts(normalize=True)
             rows.append({**dict(zip(["task", "model", "situation", "seed"], keys)), "block_position": block,
