@@ -104,6 +104,7 @@ def test_place_stage_probe_reads_the_expert_and_a_model(compose_cfg):
     assert [(r["block"], r["place"]) for r in rows] == [("A", "A"), ("A", "E")]
     for r in rows:
         assert r["expert_success"] and r["expert_lift_cm"] > 3 and abs(r["expert_rest_vs_sheet_cm"]) < 2
+        assert abs(r["expert_hand_vs_sheet_cm"]) < 2 and abs(r["expert_held_vs_hand_cm"]) < 2  # aimed and held centred
         assert r["expert_released_at"] is not None and np.isfinite(r["model_lift_cm"])
     # the handover probe: handed over at the last step, the expert has done the whole task
     from spanexp.eval.probe import handover_table

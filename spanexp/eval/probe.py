@@ -13,9 +13,11 @@ own rollout, not a wrong reading of the block.
 
     python -m spanexp.eval.probe runs/train/<run>/model.ckpt [--step 10 30 60] [--seed 1]
 
-For a pick-and-place model it prints, per block/place combination (taught ones by default),
-which stage a closed-loop trial reached: the block's highest lift, where it came to rest
-against the sheet, and when the gripper opened, beside the still expert's trial of the same layout.
+For a pick-and-place model it prints, per block/place combination (taught ones by default,
+`--pairs DA EE` for others), which stage a closed-loop trial reached: the block's highest lift,
+where it came to rest against the sheet, split into where the hand let go against the sheet and
+where the block sat in the hand, and when the gripper opened, beside the still expert's trial of
+the same layout.
 
 `--handover 0 30 45 60` asks where a rollout goes wrong: the still expert drives the arm up to
 step h while the net watches every frame (so its LSTM state is the one it would have on the
@@ -137,11 +139,14 @@ def base_joint_table(ckpt: Path, offsets=OFFSETS, steps=(10, 30, 60), seed: int 
 
 
 def place_stage_table(ckpt: Path, blocks=("A", "C", "E"), places=("A", "C", "E"), seed: int = 1,
-                      situation=None) -> list[dict]:
+                      situation=None, pairs=None) -> list[dict]:
     """One closed-loop trial of a pick-and-place checkpoint per block/place pair (no placement
     noise), and the still expert's trial of the same layout: how high the block rose (cm), how
     far it rests from the sheet's centre along the A..E line (cm), and the step the gripper
-    command first fell below 0.5 after closing (None: never released)."""
+    command first fell below 0.5 after closing (None: never released). The rest splits in two
+    along the line: where the hand let go against the sheet (`hand_vs_sheet_cm`, the arm's
+    aim) and where the block sat in the hand when it was highest (`held_vs_hand_cm`, the grasp
+    along the block's 9.5 cm side)."""
     import torch
 
     from ..models.registry import load_checkpoint
@@ -160,14 +165,13 @@ def place_stage_table(ckpt: Path, blocks=("A", "C", "E"), places=("A", "C", "E")
     env = make_env(task, situation or Situation())
     policies = {"model": ModelPolicy(module, input_mix=1.0, precision="fp32"), "expert": _still_expert(env, task)}
     rows = []
-    for b in blocks:
-        for p in places:
-            trial = Trial(layout.resolve(b), layout.resolve(p))
-            row = {"block": b, "place": p}
-            for who, policy in policies.items():
-                stages = _stages(run_trial(env, policy, trial, seed=seed), env.task.sheet_xy)
-                row.update({f"{who}_{k}": v for k, v in stages.items()})
-            rows.append(row)
+    for b, p in pairs or [(b, p) for b in blocks for p in places]:
+        trial = Trial(layout.resolve(b), layout.resolve(p))
+        row = {"block": b, "place": p}
+        for who, policy in policies.items():
+            stages = _stages(run_trial(env, policy, trial, seed=seed), env.task.sheet_xy)
+            row.update({f"{who}_{k}": v for k, v in stages.items()})
+        rows.append(row)
     env.close()
     return rows
 
@@ -256,10 +260,15 @@ def _stages(result, sheet_xy: np.ndarray) -> dict:
     grip = result.joints[:, 7]
     closed = np.flatnonzero(grip >= 0.5)
     opened = np.flatnonzero(grip[closed[0]:] < 0.5) if closed.size else np.array([])
+    released = int(closed[0] + opened[0]) if opened.size else None
+    top = int(np.argmax(result.block_pos[:, 2]))
+    let_go = released if released is not None else len(result.hand_pos) - 1
     return {"success": bool(result.success),
             "lift_cm": round(100 * (float(result.block_pos[:, 2].max()) - layout.BLOCK_HALF[2]), 1),
             "rest_vs_sheet_cm": round(100 * (float(result.block_pos[-1, 1]) - float(sheet_xy[1])), 1),
-            "released_at": int(closed[0] + opened[0]) if opened.size else None}
+            "hand_vs_sheet_cm": round(100 * (float(result.hand_pos[let_go, 1]) - float(sheet_xy[1])), 1),
+            "held_vs_hand_cm": round(100 * (float(result.block_pos[top, 1]) - float(result.hand_pos[top, 1])), 1),
+            "released_at": released}
 
 
 def _net_on_demo(module, images: np.ndarray, joints: np.ndarray) -> dict:
@@ -290,7 +299,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--step", type=int, nargs="+", default=[10, 30, 60])
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--handover", type=int, nargs="+", help="steps at which the net takes over from the expert")
-    parser.add_argument("--pairs", nargs="+", help="with --handover: block labels (picking) or block+place (CE)")
+    parser.add_argument("--pairs", nargs="+", help="block labels (picking, with --handover) or block+place (CE)")
     parser.add_argument("--point-shift", type=int, metavar="STEPS",
                         help="mean shift of each attention point over steps 0..STEPS-1, default scene vs --situation")
     parser.add_argument("--situation", default="default", help="a conf/situation name: dark, background, obstacles")
@@ -326,7 +335,12 @@ def main(argv: list[str] | None = None) -> int:
             print("  ".join(f"{v:>6}" for v in [r["pair"], *[str(int(r[f'h{h}'])) for h in args.handover]]))
         return 0
     if place:
-        return _print_place(place_stage_table(args.ckpt, seed=args.seed, situation=scene))
+        bad = [q for q in args.pairs or [] if len(q) != 2 or any(c not in "ABCDE" for c in q.upper())]
+        if bad:
+            print(f"error: --pairs {bad}: a pick_place model takes block+place labels like CE")
+            return 2
+        pairs = [(q[0].upper(), q[1].upper()) for q in args.pairs] if args.pairs else None
+        return _print_place(place_stage_table(args.ckpt, seed=args.seed, situation=scene, pairs=pairs))
     rows = base_joint_table(args.ckpt, steps=tuple(args.step), seed=args.seed, situation=scene)
     cols = [f"{kind}@{s}" for kind in ("model", "tf", "expert") for s in args.step]
     head = ["offset_m", "success"] + cols
@@ -358,7 +372,7 @@ def _print_shift(args, scene, pairs) -> int:
 
 
 def _print_place(rows: list[dict]) -> int:
-    keys = ["success", "lift_cm", "rest_vs_sheet_cm", "released_at"]
+    keys = ["success", "lift_cm", "rest_vs_sheet_cm", "hand_vs_sheet_cm", "held_vs_hand_cm", "released_at"]
     head = ["block", "place"] + [f"{who}_{k}" for who in ("model", "expert") for k in keys]
     print("  ".join(f"{h:>10}" for h in head))
     for r in rows:

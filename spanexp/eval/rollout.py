@@ -21,6 +21,7 @@ class TrialResult:
     block_pos: Optional[np.ndarray] = None  # [T, 3] the block in the world (analysis only)
     attention: Optional[dict] = None
     sheet_xy: Optional[np.ndarray] = None  # pick-and-place: the sheet's centre (analysis only)
+    hand_pos: Optional[np.ndarray] = None  # [T, 3] the gripper's centre in the world (analysis only)
 
 
 def run_trial(env: IiwaEnv, policy, trial: Trial, seed: int, record: bool = False,
@@ -29,7 +30,7 @@ def run_trial(env: IiwaEnv, policy, trial: Trial, seed: int, record: bool = Fals
     ts = env.reset(trial, seed)
     policy.reset({"block_xy": env.task.block_xy.copy(),
                   "sheet_xy": env.task.sheet_xy.copy() if env.spec.with_sheet else None, "seed": seed})
-    frames, joints, infos, objects, blocks = [], [], [], [], []
+    frames, joints, infos, objects, blocks, hands = [], [], [], [], [], []
     for step in range(env.spec.episode_steps):
         obs = ts.observation
         if record:
@@ -37,6 +38,7 @@ def run_trial(env: IiwaEnv, policy, trial: Trial, seed: int, record: bool = Fals
         joints.append(obs["joints"])
         objects.append(_objects_px(env, obs))
         blocks.append(obs["block_pos"])
+        hands.append(obs["hand_pos"])
         if step == env.spec.episode_steps - 1:
             break
         action = policy.act(obs["image"], obs["joints"])
@@ -44,7 +46,7 @@ def run_trial(env: IiwaEnv, policy, trial: Trial, seed: int, record: bool = Fals
         ts = env.step(action)
     result = TrialResult(env.success(), np.stack(frames) if record else None, np.stack(joints),
                          objects_px=np.stack(objects), block_pos=np.stack(blocks),
-                         sheet_xy=env.task.sheet_xy.copy() if env.spec.with_sheet else None)
+                         sheet_xy=env.task.sheet_xy.copy() if env.spec.with_sheet else None, hand_pos=np.stack(hands))
     if infos and infos[0]:
         result.info = {k: np.stack([i[k] for i in infos]) for k in infos[0]}
     if points_to_px is not None and "enc_points" in result.info:
