@@ -241,3 +241,14 @@ def test_weight_average_is_selected_and_the_raw_weights_are_kept_beside_it(compo
     for name, avg in zip(names, averaged):
         torch.testing.assert_close(saved[name], avg)
     assert any(not torch.equal(last["state_dict"][n], saved[n]) for n in names)
+
+
+def test_attention_stats_say_how_far_each_object_is_from_its_nearest_point():
+    from spanexp.eval.attention import point_stats
+
+    objects = np.tile(np.array([[10.0, 10.0], [30.0, 30.0], [50.0, 50.0]]), (12, 1, 1))  # block, hand, sheet
+    points = np.tile(np.array([[10.0, 10.0], [31.0, 30.0]]), (12, 1, 1))  # one on the block, one by the hand
+    stats = point_stats(points, objects, ("block", "hand", "sheet"))
+    near = stats["start_nearest_point_px"]
+    assert near["block"] == 0.0 and near["hand"] == 1.0 and near["sheet"] == pytest.approx(np.hypot(19, 20), abs=1e-3)
+    assert stats["object_distance_px"] == [0.0, 1.0] and "start_nearest_point_px" not in point_stats(points, objects)

@@ -51,8 +51,11 @@ def run_trial(env: IiwaEnv, policy, trial: Trial, seed: int, record: bool = Fals
         result.info = {k: np.stack([i[k] for i in infos]) for k in infos[0]}
     if points_to_px is not None and "enc_points" in result.info:
         px = points_to_px(result.info["enc_points"])
-        result.attention = attention.point_stats(px, result.objects_px[: len(px)])
+        result.attention = attention.point_stats(px, result.objects_px[: len(px)], OBJECTS[: result.objects_px.shape[1]])
     return result
+
+
+OBJECTS = ("block", "hand", "sheet")  # the order of _objects_px
 
 
 def _objects_px(env: IiwaEnv, obs: dict) -> np.ndarray:

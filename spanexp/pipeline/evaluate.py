@@ -220,6 +220,9 @@ def _result(cfg, ckpt, records, rates, intervals, seconds, figures, extra) -> di
     if att:
         attention = {"mean_object_distance_px": float(np.mean([a["mean_object_distance_px"] for a in att])),
                      "mean_jitter_px": float(np.mean([a["mean_jitter_px"] for a in att]))}
+        starts = [a["start_nearest_point_px"] for a in att if "start_nearest_point_px" in a]
+        if starts:
+            attention["start_nearest_point_px"] = {n: float(np.mean([x[n] for x in starts])) for n in starts[0]}
     return {
         "format": RESULT_FORMAT,
         "task": cfg.task.name, "model": cfg.model.name if cfg.policy == "model" else str(cfg.policy),
