@@ -179,15 +179,14 @@ def outcomes_table(df: pd.DataFrame) -> pd.DataFrame:
     if "outcome" not in df or df.outcome.isna().all():
         return pd.DataFrame()
     d = _paper_alpha(df[df.outcome.notna() & df.labelled])
-    rows = []
+    rows, present = [], [name for name in outcome.OUTCOMES if name in set(d.outcome)]
     groups = d.groupby(["task", "model", "situation", "seed"], sort=False, dropna=False)
     order = {name: i for i, name in enumerate(PAPER_SITUATIONS)}  # the paper's order, other situations after
     for keys, m in sorted(groups, key=lambda g: (g[0][0], g[0][1], order.get(g[0][2], len(order)), str(g[0][3]))):
         for block, b in [("all", m), *sorted(m.groupby("block_position"))]:
             shares = b.outcome.value_counts(normalize=True)
             rows.append({**dict(zip(["task", "model", "situation", "seed"], keys)), "block_position": block,
-                         **{f"{name}_%": 100 * float(shares.get(name, 0.0)) for name in outcome.OUTCOMES
-                            if name in set(d.outcome)}, "n": len(b)})
+                         **{f"{name}_%": 100 * float(shares.get(name, 0.0)) for name in present}, "n": len(b)})
     return pd.DataFrame(rows)
 
 

@@ -15,8 +15,6 @@ import numpy as np
 
 from ..sim import layout
 
-LIFT_M = 0.03  # the picking task's success height (sim/tasks.py)
-RESTING_M = 0.01  # the pick-and-place task's "resting" bound (sim/tasks.py)
 OUTCOMES = ("success", "not_lifted", "dropped", "carried_at_end", "off_sheet", "on_sheet_not_released")
 
 
@@ -29,23 +27,22 @@ def classify(block_pos: np.ndarray, success: bool, sheet_xy: Optional[np.ndarray
     """
     path = np.asarray(block_pos, dtype=np.float64)
     lift = path[:, 2] - layout.BLOCK_HALF[2]
-    above = np.flatnonzero(lift >= LIFT_M)
+    above = np.flatnonzero(lift >= layout.LIFT_M)
     out: dict = {"max_lift_m": round(float(lift.max()), 4), "lift_step": int(above[0]) if above.size else None}
     if sheet_xy is not None:
         dxy = path[-1, :2] - np.asarray(sheet_xy, dtype=np.float64)
         out["sheet_offset_m"] = round(float(np.hypot(*dxy)), 4)
         out["sheet_dxy_m"] = [round(float(v), 4) for v in dxy]
-        on_sheet = abs(dxy[0]) < layout.SHEET_HALF[0] and abs(dxy[1]) < layout.SHEET_HALF[1]
     if success:
         out["outcome"] = "success"
     elif not above.size:
         out["outcome"] = "not_lifted"
     elif sheet_xy is None:
         out["outcome"] = "dropped"
-    elif on_sheet:
+    elif layout.on_sheet(path[-1, :2], sheet_xy):
         out["outcome"] = "on_sheet_not_released"
     else:
-        out["outcome"] = "carried_at_end" if lift[-1] >= RESTING_M else "off_sheet"
+        out["outcome"] = "carried_at_end" if lift[-1] >= layout.RESTING_M else "off_sheet"
     return out
 
 

@@ -20,6 +20,15 @@ SHEET_ROW_X = 0.64
 BLOCK_HALF = (0.016, 0.0475, 0.031)
 # Blue place sheet 70 x 100 mm (70 mm along the line, so neighbours never overlap at 90 mm).
 SHEET_HALF = (0.05, 0.035, 0.001)
+# Success thresholds (tasks.py), shared with the analysis of how a trial ended (eval/outcome.py):
+LIFT_M = 0.03  # picking: the block's bottom this far above the table
+RESTING_M = 0.01  # pick-and-place: the block's bottom below this counts as set down
+
+
+def on_sheet(block_xy, sheet_xy) -> bool:
+    """The block's centre lies inside the sheet's outline."""
+    dx, dy = abs(float(block_xy[0]) - float(sheet_xy[0])), abs(float(block_xy[1]) - float(sheet_xy[1]))
+    return dx < SHEET_HALF[0] and dy < SHEET_HALF[1]
 # Lateral reach that the arm, the camera view and the table all cover.
 MAX_OFFSET = 0.30
 

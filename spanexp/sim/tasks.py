@@ -190,11 +190,10 @@ class IiwaTask(base.Task):
         block = physics.data.xpos[ids["block_body"]]
         lifted = block[2] - layout.BLOCK_HALF[2]
         if not self.spec.with_sheet:
-            return bool(lifted > 0.03 and self.grasped(physics))
-        dx, dy = np.abs(block[:2] - self.sheet_xy)
-        on_sheet = dx < layout.SHEET_HALF[0] and dy < layout.SHEET_HALF[1]
-        resting = lifted < 0.01
-        return bool(on_sheet and resting and not self.grasped(physics) and self.gripper_command < 0.5)
+            return bool(lifted > layout.LIFT_M and self.grasped(physics))
+        resting = lifted < layout.RESTING_M
+        return bool(layout.on_sheet(block[:2], self.sheet_xy) and resting and not self.grasped(physics)
+                    and self.gripper_command < 0.5)
 
 
 def _set_size(m, geom: int, shape: str, size) -> None:
