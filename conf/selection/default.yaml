@@ -7,3 +7,11 @@ trials_per_position: 2
 seed: 50000
 raw_rollouts: true      # with model.ema_decay > 0, also roll out the raw weights at every check (success_raw,
                         # selected_raw.ckpt): doubles selection's time; false skips it. Not part of the training key.
+redraw:                 # start over from a new draw when, at selection check `epoch`, the attention points miss one of
+                        # `objects` (mean distance to the nearest point over the first 10 frames of the check's rollouts
+                        # > max_px): every failed pick-and-place training had no point on the sheet (results/README.md,
+                        # session 16). Our choice; [] = off (picking), then it is not part of the training key.
+  objects: ${oc.select:task.attention_objects,[]}
+  max_px: 10.0
+  epoch: 20
+  max_draws: 3          # the last draw is trained to the end whatever its points show

@@ -17,6 +17,8 @@ max_epochs: 300           # trainer=default's epochs for this task (picking keep
 ema_decay: 0.995         # model.ema_decay for this task (picking keeps 0, off): selection and model.ckpt use a moving average of
                           # the weights (~200 steps). Against the raw weights of the same two development trainings, on the
                           # same trials: mean of 8 cells 45.7 against 41.2%, 6 cells better (results/README.md, session 14)
+attention_objects: [block, sheet]   # selection.redraw: a training whose attention points miss one of these at epoch 20
+                          # starts over from a new draw; every failed training had none on the sheet (results/README.md, session 16)
 positions: [A, B, C, D, E]
 taught: [A, C, E]
 places: [A, B, C, D, E]

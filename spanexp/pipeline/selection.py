@@ -8,6 +8,7 @@ seeds) and keeps the best checkpoint by success, ties broken by lower training l
 from __future__ import annotations
 
 import os
+import sys
 import time
 from pathlib import Path
 from typing import Any, Optional
@@ -19,6 +20,7 @@ from ..eval.rollout import run_trial
 from ..sim import layout
 from ..sim.situation import Situation
 from ..sim.tasks import TaskSpec, Trial
+from .redraw import RedrawRule
 
 SELECTED = "selected.ckpt"
 SELECTED_RAW = "selected_raw.ckpt"  # with model.ema_decay > 0: the best checkpoint of the raw (not averaged) weights
@@ -33,7 +35,8 @@ def _save(trainer, path: Path) -> None:
 class ClosedLoopSelection(Callback):
     def __init__(self, task: TaskSpec, situation: Situation, taught: list[str], path: Path, every_n_epochs: int = 10,
                  start_epoch: int = 20, trials_per_position: int = 2, seed: int = 50000, input_mix: float = 1.0,
-                 precision: str = "bf16", raw_rollouts: bool = True):
+                 precision: str = "bf16", raw_rollouts: bool = True, redraw: Optional[RedrawRule] = None,
+                 last_draw: bool = True):
         self.task, self.situation, self.path = task, situation, Path(path)
         slots = layout.resolve_all(taught)
         self.trials = [Trial(b, p) for b in slots for p in (slots if task.with_sheet else [None])
@@ -44,6 +47,8 @@ class ClosedLoopSelection(Callback):
         self.best_raw: Optional[tuple[float, float]] = None
         self.history: list[dict[str, Any]] = []
         self.seconds = 0.0
+        self.redraw, self.last_draw = redraw, last_draw
+        self.rejected: Optional[dict[str, float]] = None  # the objects a rejected draw's points missed
         self._env = None
 
     def _due(self, epoch: int) -> bool:
@@ -58,10 +63,14 @@ class ClosedLoopSelection(Callback):
         # With a weight average the raw weights are rolled out too, so a user sees what the average buys.
         raw = self._select_raw(trainer, pl_module, loss) if pl_module.has_average and self.raw_rollouts else None
         with pl_module.averaged():
-            success = self.rollouts(pl_module)
+            success, points = self.rollouts(pl_module)
             self.history.append({"epoch": epoch, "success": success, "train_loss": loss})
+            if points:
+                self.history[-1]["start_nearest_point_px"] = points
             if raw is not None:
-                self.history[-1]["success_raw"] = raw
+                self.history[-1]["success_raw"] = raw[0]
+                if raw[1]:
+                    self.history[-1]["start_nearest_point_px_raw"] = raw[1]
             pl_module.log("select/success", success, on_epoch=True)
             score = (success, -loss)
             if self.best is None or score > self.best:
@@ -69,16 +78,34 @@ class ClosedLoopSelection(Callback):
                 _save(trainer, self.path)
                 self.history[-1]["selected"] = True
         self.seconds += time.perf_counter() - start
+        if self.redraw is not None and epoch == self.redraw.epoch:
+            self._check_points(trainer, points)
 
-    def _select_raw(self, trainer, pl_module, loss: float) -> float:
-        success = self.rollouts(pl_module)
+    def _check_points(self, trainer, points: dict[str, float]) -> None:
+        if not points:  # a net without attention points (MRAE): nothing to check
+            self.history[-1]["redraw"] = "no attention points"
+            return
+        missed = self.redraw.missed(points)
+        self.history[-1]["redraw"] = {"missed": missed, "max_px": self.redraw.max_px}
+        if missed and not self.last_draw:
+            self.rejected = missed
+            trainer.should_stop = True
+        elif missed:
+            print(f"[spanexp] the attention points miss {missed} (px, limit {self.redraw.max_px}) at epoch "
+                  f"{self.redraw.epoch} in the last allowed draw: trained to the end anyway", file=sys.stderr)
+
+    def _select_raw(self, trainer, pl_module, loss: float) -> tuple[float, dict[str, float]]:
+        success, points = self.rollouts(pl_module)
         score = (success, -loss)
         if self.best_raw is None or score > self.best_raw:
             self.best_raw = score
             _save(trainer, self.path.with_name(SELECTED_RAW))
-        return success
+        return success, points
 
-    def rollouts(self, pl_module) -> float:
+    def rollouts(self, pl_module) -> tuple[float, dict[str, float]]:
+        """Closed-loop success over the taught trials, and, for a net with attention points, each task
+        object's mean distance to its nearest point at the start of the trials (eval/attention.py):
+        a draw whose points never reach the sheet fails (results/README.md, session 16)."""
         from ..policy.model_policy import ModelPolicy
         from ..sim.env import make_env
 
@@ -86,12 +113,17 @@ class ClosedLoopSelection(Callback):
             self._env = make_env(self.task, self.situation)
         was_training = pl_module.training
         policy = ModelPolicy(pl_module, input_mix=self.input_mix, precision=self.precision)
-        ok = 0
+        to_px = getattr(pl_module.net, "points_to_pixels", None)
+        ok, starts = 0, []
         for i, trial in enumerate(self.trials):
             seed = int(np.random.SeedSequence([self.seed, i]).generate_state(1)[0])
-            ok += run_trial(self._env, policy, trial, seed).success
+            res = run_trial(self._env, policy, trial, seed, points_to_px=to_px)
+            ok += res.success
+            if res.attention and "start_nearest_point_px" in res.attention:
+                starts.append(res.attention["start_nearest_point_px"])
         pl_module.train(was_training)
-        return ok / len(self.trials)
+        points = {n: round(float(np.mean([s[n] for s in starts])), 3) for n in starts[0]} if starts else {}
+        return ok / len(self.trials), points
 
     def state_dict(self) -> dict[str, Any]:
         state = {"best": list(self.best) if self.best else None, "history": self.history, "seconds": self.seconds}

@@ -72,6 +72,14 @@ def expert(cfg: Mapping[str, Any]) -> ExpertConfig:
     return ec
 
 
+def selection_rollout(cfg: DictConfig) -> dict[str, Any]:
+    """How the selection's rollouts drive the net: as evaluation does (conf/eval/default.yaml) when the
+    config has an eval group, else its defaults; `spanexp-train` alone has none, or (with threads=one)
+    one that holds only the thread count, and must key and select as `spanexp-run` does."""
+    return {"input_mix": float(OmegaConf.select(cfg, "eval.input_mix", default=1.0)),
+            "precision": str(OmegaConf.select(cfg, "eval.precision", default="bf16"))}
+
+
 def demo_situation_key(cfg: DictConfig) -> str:
     """Demos are recorded in `train_situation` when the config has one (train/eval/run: the
     model is evaluated in `situation` but trained on demos of the training situation), and in

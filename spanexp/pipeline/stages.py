@@ -10,7 +10,7 @@ from .. import io
 from ..data import dataset as ds
 from ..data import preview
 from ..data.collect import collect
-from . import specs
+from . import redraw, specs
 
 
 def dataset_dir(cfg: DictConfig, spec=None) -> Path:
@@ -50,8 +50,11 @@ def train_key(cfg: DictConfig, dataset: ds.Dataset) -> dict:
                                                                              "log_every_n_steps")}
     selection = specs.plain(cfg.get("selection")) or {}
     selection.pop("raw_rollouts", None)  # a diagnostic beside the selection: it changes neither weights nor choice
-    if selection.get("every_n_epochs", 0) > 0 and "eval" in cfg:  # selection rolls out like evaluation does
-        selection = dict(selection, input_mix=cfg.eval.input_mix, precision=cfg.eval.precision)
+    rule = redraw.key(selection.pop("redraw", None))
+    if rule is not None and selection.get("every_n_epochs", 0) > 0:  # off: the keys of trainings made before it
+        selection["redraw"] = rule
+    if selection.get("every_n_epochs", 0) > 0:  # selection rolls out like evaluation does
+        selection = dict(selection, **specs.selection_rollout(cfg))
     model = specs.plain(cfg.model)
     if not model.get("ema_decay"):  # off: the key of trainings made before the option existed
         model.pop("ema_decay", None)

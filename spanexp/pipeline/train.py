@@ -6,7 +6,7 @@ import shutil
 import sys
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, Optional
 
 import torch
 from filelock import FileLock
@@ -15,8 +15,10 @@ from omegaconf import DictConfig
 from .. import io
 from ..data import dataset as ds
 from ..data.datamodule import EpisodeDataModule
+from ..eval.rollout import OBJECTS
 from ..models.registry import build_module
-from . import provenance, specs, tracking
+from .selection import SELECTED, SELECTED_RAW, ClosedLoopSelection
+from . import provenance, redraw, specs, tracking
 
 FINAL = "model.ckpt"
 
@@ -42,9 +44,9 @@ def _atomic_checkpoint_class():
     return AtomicModelCheckpoint
 
 
-def build_datamodule(cfg: DictConfig, dataset: ds.Dataset) -> EpisodeDataModule:
+def build_datamodule(cfg: DictConfig, dataset: ds.Dataset, seed: Optional[int] = None) -> EpisodeDataModule:
     return EpisodeDataModule(str(dataset.root), batch_size=int(cfg.data.batch_size),
-                             val_episodes=int(cfg.data.val_episodes), seed=int(cfg.seed),
+                             val_episodes=int(cfg.data.val_episodes), seed=int(cfg.seed if seed is None else seed),
                              num_workers=int(cfg.data.num_workers), augmentation=specs.plain(cfg.augmentation),
                              expect_joint_dim=int(cfg.task.joint_dim), expect_task=str(cfg.task.name))
 
@@ -56,10 +58,6 @@ def choices(cfg: DictConfig) -> dict[str, Any]:
 
 
 def train(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progress: bool = True) -> Path:
-    import lightning as L
-
-    ModelCheckpoint = _atomic_checkpoint_class()
-
     run_dir.mkdir(parents=True, exist_ok=True)
     final = run_dir / FINAL
     with FileLock(str(run_dir) + ".lock"):
@@ -67,47 +65,24 @@ def train(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progre
             _verify(final, run_dir)
             return final
         torch.set_num_threads(int(cfg.trainer.get("threads", 2)))
-        L.seed_everything(int(cfg.seed), workers=True, verbose=False)
-        module = build_module(specs.plain(cfg.model))
-        dm = build_datamodule(cfg, dataset)
-        dm.setup("fit")
-        module.set_bounds(dm.bounds)
-        module.spanexp_meta = {"model": specs.plain(cfg.model), "task": specs.plain(cfg.task),
-                               "dataset": str(dataset.root), "dataset_key": dataset.manifest["key"],
-                               "train_key": io.config_hash(key), "choices": choices(cfg),
-                               "train_episodes": dm.train_indices}
-        ckpt_dir = run_dir / "checkpoints"
-        monitor = "val/loss" if dm.val_indices else "train/loss"
-        # Without validation data the checkpoint must be taken at the end of each training epoch
-        # (Lightning would otherwise wait for a validation loop that never runs).
-        best = ModelCheckpoint(dirpath=ckpt_dir, filename="best", monitor=monitor, mode="min", save_last=True,
-                               save_top_k=1, enable_version_counter=False,
-                               save_on_train_epoch_end=not dm.val_indices)
-        callbacks = [best]
-        selection = _selection(cfg, run_dir)
-        if selection is not None:
-            callbacks.append(selection)
-        logger = tracking.make_logger(cfg, run_dir, run_dir.name, choices(cfg), group=cfg.get("sweep_name"))
-        if logger:
-            logger.log_hyperparams({**choices(cfg), "sweep": cfg.get("sweep_name")})
-        tc = cfg.trainer
-        trainer = L.Trainer(
-            default_root_dir=str(run_dir), accelerator="cpu", devices=1, max_epochs=int(tc.max_epochs),
-            precision=tc.precision, gradient_clip_val=tc.gradient_clip_val, logger=logger,
-            log_every_n_steps=int(tc.log_every_n_steps), check_val_every_n_epoch=int(tc.check_val_every_n_epoch),
-            enable_progress_bar=bool(tc.enable_progress_bar) and progress, deterministic=bool(tc.deterministic),
-            callbacks=callbacks, enable_model_summary=False, num_sanity_val_steps=0,
-        )
-        last = ckpt_dir / "last.ckpt"
-        resume = str(last) if last.is_file() else None
-        if resume:
-            print(f"[spanexp] resuming training from {last}", file=sys.stderr)
-        start = time.perf_counter()
-        try:
-            trainer.fit(module, datamodule=dm, ckpt_path=resume)
-        finally:
-            tracking.finish(logger)
-        seconds = time.perf_counter() - start
+        rule = _redraw_rule(cfg)
+        rejected = redraw.rejected(run_dir)
+        seconds = 0.0
+        while True:
+            draw = len(rejected)
+            last_draw = rule is None or draw + 1 >= rule.max_draws
+            trainer, module, selection, fit_seconds = _fit(cfg, dataset, run_dir, key, progress, draw, last_draw, rule)
+            seconds += fit_seconds
+            if selection is None or selection.rejected is None:
+                break
+            print(f"[spanexp] draw {draw} (seed {redraw.draw_seed(int(cfg.seed), draw)}): the attention points "
+                  f"miss {selection.rejected} (px, limit {rule.max_px}) at epoch {rule.epoch}; starting draw "
+                  f"{draw + 1}", file=sys.stderr)
+            rejected = redraw.reject(run_dir, {"draw": draw, "seed": redraw.draw_seed(int(cfg.seed), draw),
+                                               "epoch": rule.epoch, "missed_px": selection.rejected,
+                                               "seconds": round(fit_seconds, 2), "history": selection.history},
+                                     [run_dir / "checkpoints", run_dir / "csv", selection.path,
+                                      selection.path.with_name(SELECTED_RAW)])
         chosen = "last"
         with io.atomic_path(final) as tmp:
             if selection is not None and selection.path.is_file():
@@ -121,12 +96,68 @@ def train(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progre
         from .figures import training_figures
 
         figures = training_figures(load_checkpoint(str(final))[0], dataset, run_dir)
-        io.write_json(run_dir / "train.json", {"figures": figures, "sha256": io.sha256_file(final),
-                                               "command": f"spanexp-train {' '.join(provenance.overrides())}",
-            "key": key, "seconds": round(seconds, 2), "metrics": metrics, "epochs": trainer.current_epoch,
-            "checkpoint": str(final), "chosen": chosen,
-            "selection": selection.summary() if selection is not None else None})
+        info = {"figures": figures, "sha256": io.sha256_file(final),
+                "command": f"spanexp-train {' '.join(provenance.overrides())}",
+                "key": key, "seconds": round(seconds, 2), "metrics": metrics, "epochs": trainer.current_epoch,
+                "checkpoint": str(final), "chosen": chosen,
+                "selection": selection.summary() if selection is not None else None}
+        if rule is not None:
+            info["draws"] = {"used": len(rejected), "seed": redraw.draw_seed(int(cfg.seed), len(rejected)),
+                             "rejected": rejected}
+        io.write_json(run_dir / "train.json", info)
         return final
+
+
+def _fit(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progress: bool, draw: int,
+         last_draw: bool, rule: Optional[redraw.RedrawRule]):
+    """One draw: seed, build, fit (resuming this draw's last.ckpt if there is one)."""
+    import lightning as L
+
+    ModelCheckpoint = _atomic_checkpoint_class()
+    seed = redraw.draw_seed(int(cfg.seed), draw)
+    L.seed_everything(seed, workers=True, verbose=False)
+    module = build_module(specs.plain(cfg.model))
+    dm = build_datamodule(cfg, dataset, seed)
+    dm.setup("fit")
+    module.set_bounds(dm.bounds)
+    module.spanexp_meta = {"model": specs.plain(cfg.model), "task": specs.plain(cfg.task),
+                           "dataset": str(dataset.root), "dataset_key": dataset.manifest["key"],
+                           "train_key": io.config_hash(key), "choices": choices(cfg),
+                           "train_episodes": dm.train_indices}
+    if rule is not None:
+        module.spanexp_meta["draw"] = {"draw": draw, "seed": seed}
+    ckpt_dir = run_dir / "checkpoints"
+    monitor = "val/loss" if dm.val_indices else "train/loss"
+    # Without validation data the checkpoint must be taken at the end of each training epoch
+    # (Lightning would otherwise wait for a validation loop that never runs).
+    best = ModelCheckpoint(dirpath=ckpt_dir, filename="best", monitor=monitor, mode="min", save_last=True,
+                           save_top_k=1, enable_version_counter=False,
+                           save_on_train_epoch_end=not dm.val_indices)
+    callbacks = [best]
+    selection = _selection(cfg, run_dir, rule, last_draw)
+    if selection is not None:
+        callbacks.append(selection)
+    logger = tracking.make_logger(cfg, run_dir, run_dir.name, choices(cfg), group=cfg.get("sweep_name"))
+    if logger:
+        logger.log_hyperparams({**choices(cfg), "sweep": cfg.get("sweep_name"), **({"draw": draw} if draw else {})})
+    tc = cfg.trainer
+    trainer = L.Trainer(
+        default_root_dir=str(run_dir), accelerator="cpu", devices=1, max_epochs=int(tc.max_epochs),
+        precision=tc.precision, gradient_clip_val=tc.gradient_clip_val, logger=logger,
+        log_every_n_steps=int(tc.log_every_n_steps), check_val_every_n_epoch=int(tc.check_val_every_n_epoch),
+        enable_progress_bar=bool(tc.enable_progress_bar) and progress, deterministic=bool(tc.deterministic),
+        callbacks=callbacks, enable_model_summary=False, num_sanity_val_steps=0,
+    )
+    last = ckpt_dir / "last.ckpt"
+    resume = str(last) if last.is_file() else None
+    if resume:
+        print(f"[spanexp] resuming training from {last}", file=sys.stderr)
+    start = time.perf_counter()
+    try:
+        trainer.fit(module, datamodule=dm, ckpt_path=resume)
+    finally:
+        tracking.finish(logger)
+    return trainer, module, selection, time.perf_counter() - start
 
 
 def _verify(final: Path, run_dir: Path) -> None:
@@ -138,12 +169,23 @@ def _verify(final: Path, run_dir: Path) -> None:
                                  f"rm -r {run_dir} and re-run {info.get('command', 'spanexp-train')}")
 
 
-def _selection(cfg: DictConfig, run_dir: Path):
+def _selection_on(cfg: DictConfig) -> bool:
     sel = cfg.get("selection")
-    if sel is None or int(sel.every_n_epochs) <= 0 or int(sel.trials_per_position) <= 0:
-        return None
-    from .selection import SELECTED, ClosedLoopSelection
+    return sel is not None and int(sel.every_n_epochs) > 0 and int(sel.trials_per_position) > 0
 
+
+def _redraw_rule(cfg: DictConfig) -> Optional[redraw.RedrawRule]:
+    if not _selection_on(cfg):
+        return None
+    sel = cfg.selection
+    available = OBJECTS if specs.task_spec(cfg.task).with_sheet else OBJECTS[:2]
+    return redraw.rule(specs.plain(sel.get("redraw")), available, int(sel.every_n_epochs), int(sel.start_epoch))
+
+
+def _selection(cfg: DictConfig, run_dir: Path, rule: Optional[redraw.RedrawRule] = None, last_draw: bool = True):
+    if not _selection_on(cfg):
+        return None
+    sel = cfg.selection
     raw = sel.get("raw_rollouts", True)
     if not isinstance(raw, bool):
         raise ValueError(f"selection.raw_rollouts={raw!r}: give true (also roll out the raw weights beside the "
@@ -151,7 +193,5 @@ def _selection(cfg: DictConfig, run_dir: Path):
     return ClosedLoopSelection(
         specs.task_spec(cfg.task), specs.situation(cfg[specs.demo_situation_key(cfg)]), [s.label for s in specs.positions(cfg.task.taught, "task.taught")],
         run_dir / SELECTED, every_n_epochs=int(sel.every_n_epochs), start_epoch=int(sel.start_epoch),
-        trials_per_position=int(sel.trials_per_position), seed=int(sel.seed),
-        input_mix=float(cfg.eval.input_mix) if "eval" in cfg else 1.0,
-        precision=str(cfg.eval.precision) if "eval" in cfg else "bf16",
-        raw_rollouts=raw)
+        trials_per_position=int(sel.trials_per_position), seed=int(sel.seed), raw_rollouts=raw,
+        redraw=rule, last_draw=last_draw, **specs.selection_rollout(cfg))

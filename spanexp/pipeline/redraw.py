@@ -1,0 +1,91 @@
+"""Start a training over when its attention points miss an object the task needs.
+
+Every pick-and-place training that failed (closed-loop success 5-10%, against 34-64% for the
+others) had no attention point on the place sheet at the start of its rollouts (17.7-19.2 px
+from the nearest point, against 2.1-4.8 px for every working training); which objects get a
+point is settled early in training, so the selection's first checks show it (results/README.md,
+session 16). This rule is our choice (the paper trains once): at `epoch`, a draw whose points
+miss any of `objects` by more than `max_px` is stopped and the training starts again from a new
+draw (initial weights and shuffling from a seed derived from the configured one). Draw 0 uses
+the configured seed itself, so a training that passes the check is the training it always was.
+The last allowed draw is trained to the end whatever it shows, and says so.
+"""
+from __future__ import annotations
+
+import shutil
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Mapping, Optional, Sequence
+
+import numpy as np
+
+from .. import io
+
+DRAWS = "draws.json"  # the draws rejected so far, so that a killed training resumes the right draw
+
+
+@dataclass(frozen=True)
+class RedrawRule:
+    objects: tuple[str, ...]
+    max_px: float
+    epoch: int
+    max_draws: int
+
+    def missed(self, start_points: Mapping[str, float]) -> dict[str, float]:
+        """The required objects whose nearest attention point is further than max_px."""
+        return {n: float(start_points[n]) for n in self.objects if float(start_points[n]) > self.max_px}
+
+
+def rule(cfg: Optional[Mapping[str, Any]], available: Sequence[str], every_n_epochs: int,
+         start_epoch: int) -> Optional[RedrawRule]:
+    """The rule from `selection.redraw`, or None when it names no objects (off)."""
+    if not cfg or not cfg.get("objects"):
+        return None
+    objects = tuple(str(o) for o in cfg["objects"])
+    unknown = [o for o in objects if o not in available]
+    if unknown:
+        raise ValueError(f"selection.redraw.objects={list(objects)}: {unknown} not among this task's objects "
+                         f"{list(available)}; name some of those, or [] to turn the redraw off")
+    max_px, epoch, max_draws = float(cfg.get("max_px", 10.0)), int(cfg.get("epoch", 20)), int(cfg.get("max_draws", 3))
+    if max_px <= 0:
+        raise ValueError(f"selection.redraw.max_px={max_px}: give a distance in pixels > 0")
+    if every_n_epochs <= 0 or epoch < start_epoch or epoch % every_n_epochs:
+        raise ValueError(f"selection.redraw.epoch={epoch} is not a selection check (checks at epochs >= "
+                         f"selection.start_epoch={start_epoch}, every selection.every_n_epochs={every_n_epochs}); "
+                         f"pick one of those epochs")
+    if max_draws < 1:
+        raise ValueError(f"selection.redraw.max_draws={max_draws}: give 1 or more (1 = never start over)")
+    return RedrawRule(objects, max_px, epoch, max_draws)
+
+
+def key(cfg: Optional[Mapping[str, Any]]) -> Optional[dict[str, Any]]:
+    """What of the rule enters the training key: nothing when it is off, so those keys stay as they were."""
+    if not cfg or not cfg.get("objects"):
+        return None
+    return {"objects": [str(o) for o in cfg["objects"]], "max_px": float(cfg.get("max_px", 10.0)),
+            "epoch": int(cfg.get("epoch", 20)), "max_draws": int(cfg.get("max_draws", 3))}
+
+
+def draw_seed(seed: int, draw: int) -> int:
+    """Draw 0 is the configured seed; later draws a seed derived from it (no collision with small seeds)."""
+    if draw == 0:
+        return int(seed)
+    return int(np.random.SeedSequence([int(seed), draw]).generate_state(1)[0] % (2 ** 31))
+
+
+def rejected(run_dir: Path) -> list[dict[str, Any]]:
+    path = Path(run_dir) / DRAWS
+    return list(io.read_json(path)["rejected"]) if path.is_file() else []
+
+
+def reject(run_dir: Path, entry: dict[str, Any], stale: Sequence[Path]) -> list[dict[str, Any]]:
+    """Drop the rejected draw's files, then record it. In that order: a kill in between leaves the
+    draw to be trained again from its seed and rejected again, never a resume of a rejected draw."""
+    for path in stale:
+        if path.is_dir():
+            shutil.rmtree(path)
+        elif path.exists():
+            path.unlink()
+    done = [*rejected(run_dir), entry]
+    io.write_json(Path(run_dir) / DRAWS, {"rejected": done})
+    return done

@@ -1,0 +1,63 @@
+"""The redraw rule: a training whose attention points miss a task object starts over from a new draw;
+one that passes the check is the training it always was."""
+from __future__ import annotations
+
+import pytest
+import torch
+
+from spanexp import io
+from spanexp.pipeline import redraw, stages
+
+TINY = ["task=pick_place", "task.demos.per_position=1", "task.demos.places=[A]", "trainer=smoke", "preview=false",
+        "logger=none", "selection.every_n_epochs=1", "selection.start_epoch=1", "selection.trials_per_position=1",
+        "selection.raw_rollouts=false", "selection.redraw.epoch=1"]
+
+
+def _weights(path):
+    return torch.load(path, weights_only=True)["state_dict"]
+
+
+def test_a_draw_whose_points_miss_the_sheet_starts_over_and_one_that_passes_is_unchanged(compose_cfg):
+    # every point "misses" at a limit of 1e-6 px: draw 0 is stopped at the check, draw 1 (the last) runs on
+    miss = compose_cfg("run", [*TINY, "selection.redraw.max_px=1e-6", "selection.redraw.max_draws=2"])
+    final = stages.train_stage(miss, progress=False)
+    info = io.read_json(final.parent / "train.json")
+    assert info["draws"]["used"] == 1 and info["draws"]["seed"] == redraw.draw_seed(0, 1) != 0
+    (entry,) = info["draws"]["rejected"]
+    assert entry["draw"] == 0 and entry["seed"] == 0 and set(entry["missed_px"]) == {"block", "sheet"}
+    assert [h["epoch"] for h in entry["history"]] == [1]  # stopped at the check, not trained on
+    history = info["selection"]["history"]
+    assert [h["epoch"] for h in history] == [1, 2] and history[0]["redraw"]["missed"]  # the last draw: on anyway
+    assert all(set(h["start_nearest_point_px"]) == {"block", "hand", "sheet"} for h in history)
+    meta = torch.load(final, weights_only=False)["spanexp"]
+    assert meta["draw"] == {"draw": 1, "seed": redraw.draw_seed(0, 1)}
+    assert io.read_json(final.parent / redraw.DRAWS)["rejected"][0]["draw"] == 0
+    # points within the limit: no redraw, and the same weights as a training without the rule
+    passing = stages.train_stage(compose_cfg("run", [*TINY, "selection.redraw.max_px=1e6"]), progress=False)
+    off = stages.train_stage(compose_cfg("run", [*TINY, "selection.redraw.objects=[]"]), progress=False)
+    assert io.read_json(passing.parent / "train.json")["draws"] == {"used": 0, "seed": 0, "rejected": []}
+    assert "draws" not in io.read_json(off.parent / "train.json") and passing.parent != off.parent
+    a, b = _weights(passing), _weights(off)
+    assert a.keys() == b.keys() and all(torch.equal(a[k], b[k]) for k in a)
+
+
+def test_redraw_settings_are_checked_and_stay_out_of_keys_where_off(compose_cfg):
+    with pytest.raises(ValueError, match="not among this task's objects"):
+        redraw.rule({"objects": ["sheet"]}, ("block", "hand"), 10, 20)
+    with pytest.raises(ValueError, match="is not a selection check"):
+        redraw.rule({"objects": ["sheet"], "epoch": 25}, ("block", "hand", "sheet"), 10, 20)
+    with pytest.raises(ValueError, match="max_px"):
+        redraw.rule({"objects": ["sheet"], "max_px": 0}, ("block", "hand", "sheet"), 10, 20)
+    with pytest.raises(ValueError, match="max_draws"):
+        redraw.rule({"objects": ["sheet"], "max_draws": 0}, ("block", "hand", "sheet"), 10, 20)
+    r = redraw.rule({"objects": ["block", "sheet"], "max_px": 10}, ("block", "hand", "sheet"), 10, 20)
+    assert r.missed({"block": 2.0, "hand": 30.0, "sheet": 17.7}) == {"sheet": 17.7}
+    assert redraw.draw_seed(7, 0) == 7 and len({redraw.draw_seed(7, d) for d in range(4)}) == 4
+    # picking names no objects: the rule is off and its keys are those of earlier trainings
+    cfg = compose_cfg("run", ["task.demos.per_position=1", "preview=false"])
+    assert cfg.selection.redraw.objects == [] and "redraw" not in stages.train_key(cfg, stages.collect_stage(cfg, progress=False))["selection"]
+    place = compose_cfg("run", ["task=pick_place", "task.demos.per_position=1", "preview=false"])
+    assert list(place.selection.redraw.objects) == ["block", "sheet"]
+    with pytest.raises(ValueError, match="selection.redraw.objects"):
+        stages.train_stage(compose_cfg("run", ["task.demos.per_position=1", "preview=false", "trainer=smoke",
+                                               "logger=none", "selection.redraw.objects=[sheet]"]), progress=False)
