@@ -46,7 +46,7 @@ def rule(cfg: Optional[Mapping[str, Any]], available: Sequence[str], every_n_epo
     if unknown:
         raise ValueError(f"selection.redraw.objects={list(objects)}: {unknown} not among this task's objects "
                          f"{list(available)}; name some of those, or [] to turn the redraw off")
-    max_px, epoch, max_draws = float(cfg.get("max_px", 10.0)), int(cfg.get("epoch", 20)), int(cfg.get("max_draws", 3))
+    max_px, epoch, max_draws = float(cfg.get("max_px", 10.0)), int(cfg.get("epoch", 20)), int(cfg.get("max_draws", 6))
     if max_px <= 0:
         raise ValueError(f"selection.redraw.max_px={max_px}: give a distance in pixels > 0")
     if every_n_epochs <= 0 or epoch < start_epoch or epoch % every_n_epochs:
@@ -63,7 +63,7 @@ def key(cfg: Optional[Mapping[str, Any]]) -> Optional[dict[str, Any]]:
     if not cfg or not cfg.get("objects"):
         return None
     return {"objects": [str(o) for o in cfg["objects"]], "max_px": float(cfg.get("max_px", 10.0)),
-            "epoch": int(cfg.get("epoch", 20)), "max_draws": int(cfg.get("max_draws", 3))}
+            "epoch": int(cfg.get("epoch", 20)), "max_draws": int(cfg.get("max_draws", 6))}
 
 
 def draw_seed(seed: int, draw: int) -> int:
