@@ -61,3 +61,15 @@ def test_redraw_settings_are_checked_and_stay_out_of_keys_where_off(compose_cfg)
     with pytest.raises(ValueError, match="selection.redraw.objects"):
         stages.train_stage(compose_cfg("run", ["task.demos.per_position=1", "preview=false", "trainer=smoke",
                                                "logger=none", "selection.redraw.objects=[sheet]"]), progress=False)
+
+
+@pytest.mark.parametrize("overrides", [[], ["threads=one"], ["task=pick_place", "threads=one"]])
+def test_spanexp_train_alone_keys_a_training_as_spanexp_run_does(compose_cfg, overrides):
+    """`spanexp-train` has no eval group (with threads=one, one holding only the thread count): its
+    selection must still roll out, and key, as `spanexp-run`'s does (it crashed, or keyed apart)."""
+    from types import SimpleNamespace
+
+    dataset = SimpleNamespace(manifest={"key": "demos"})
+    alone, run = compose_cfg("train", overrides), compose_cfg("run", overrides)
+    assert stages.train_key(alone, dataset) == stages.train_key(run, dataset)
+    assert stages.train_key(alone, dataset)["selection"]["input_mix"] == 1.0
