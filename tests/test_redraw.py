@@ -73,3 +73,23 @@ def test_spanexp_train_alone_keys_a_training_as_spanexp_run_does(compose_cfg, ov
     alone, run = compose_cfg("train", overrides), compose_cfg("run", overrides)
     assert stages.train_key(alone, dataset) == stages.train_key(run, dataset)
     assert stages.train_key(alone, dataset)["selection"]["input_mix"] == 1.0
+
+
+def test_a_resumed_draw_that_had_failed_its_check_is_stopped_again():
+    """Killed between the check's stop and the rejection's record, a draw's last.ckpt holds the failed
+    check: the resume must not train that draw on."""
+    from types import SimpleNamespace
+
+    from spanexp.pipeline.selection import ClosedLoopSelection
+    from spanexp.sim.situation import Situation
+    from spanexp.sim.tasks import TaskSpec
+
+    rule = redraw.rule({"objects": ["sheet"]}, ("block", "hand", "sheet"), 10, 20)
+    state = {"best": [0.0, -0.1], "history": [{"epoch": 20, "success": 0.0, "redraw": {"missed": {"sheet": 18.2}}}]}
+    for last_draw, stops in ((False, True), (True, False)):
+        sel = ClosedLoopSelection(TaskSpec(name="pick_place"), Situation(), ["A"], "unused.ckpt",
+                                  redraw=rule, last_draw=last_draw)
+        sel.load_state_dict(state)
+        trainer = SimpleNamespace(should_stop=False)
+        sel.on_train_start(trainer, None)
+        assert trainer.should_stop is stops and (sel.rejected == {"sheet": 18.2}) is stops

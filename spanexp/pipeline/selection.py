@@ -81,6 +81,16 @@ class ClosedLoopSelection(Callback):
         if self.redraw is not None and epoch == self.redraw.epoch:
             self._check_points(trainer, points)
 
+    def on_train_start(self, trainer, pl_module) -> None:
+        # A resume of a draw stopped at its check but killed before it was recorded as rejected: stop it again.
+        if self.redraw is None or self.last_draw:
+            return
+        for h in self.history:
+            verdict = h.get("redraw")
+            if h["epoch"] == self.redraw.epoch and isinstance(verdict, dict) and verdict.get("missed"):
+                self.rejected = dict(verdict["missed"])
+                trainer.should_stop = True
+
     def _check_points(self, trainer, points: dict[str, float]) -> None:
         if not points:  # a net without attention points (MRAE): nothing to check
             self.history[-1]["redraw"] = "no attention points"
