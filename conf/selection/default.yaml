@@ -14,5 +14,5 @@ redraw:                 # start over from a new draw when, at selection check `e
   objects: ${oc.select:task.attention_objects,[]}
   max_px: 10.0
   epoch: 20
-  max_draws: 6          # the last draw is trained to the end whatever its points show; at seed 2 draws 0-2 all
-                        # missed the sheet (session 16): 3 of the 5 k = 8 draws seen so far missed it
+  max_draws: 6          # the last draw is trained to the end whatever its points show; at seed 2 draws 0-4 all
+                        # missed the sheet (session 16): 5 of the 8 draws seen so far missed it

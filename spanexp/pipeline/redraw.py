@@ -36,34 +36,35 @@ class RedrawRule:
         return {n: float(start_points[n]) for n in self.objects if float(start_points[n]) > self.max_px}
 
 
-def rule(cfg: Optional[Mapping[str, Any]], available: Sequence[str], every_n_epochs: int,
-         start_epoch: int) -> Optional[RedrawRule]:
-    """The rule from `selection.redraw`, or None when it names no objects (off)."""
-    if not cfg or not cfg.get("objects"):
-        return None
-    objects = tuple(str(o) for o in cfg["objects"])
-    unknown = [o for o in objects if o not in available]
-    if unknown:
-        raise ValueError(f"selection.redraw.objects={list(objects)}: {unknown} not among this task's objects "
-                         f"{list(available)}; name some of those, or [] to turn the redraw off")
-    max_px, epoch, max_draws = float(cfg.get("max_px", 10.0)), int(cfg.get("epoch", 20)), int(cfg.get("max_draws", 6))
-    if max_px <= 0:
-        raise ValueError(f"selection.redraw.max_px={max_px}: give a distance in pixels > 0")
-    if every_n_epochs <= 0 or epoch < start_epoch or epoch % every_n_epochs:
-        raise ValueError(f"selection.redraw.epoch={epoch} is not a selection check (checks at epochs >= "
-                         f"selection.start_epoch={start_epoch}, every selection.every_n_epochs={every_n_epochs}); "
-                         f"pick one of those epochs")
-    if max_draws < 1:
-        raise ValueError(f"selection.redraw.max_draws={max_draws}: give 1 or more (1 = never start over)")
-    return RedrawRule(objects, max_px, epoch, max_draws)
-
-
-def key(cfg: Optional[Mapping[str, Any]]) -> Optional[dict[str, Any]]:
-    """What of the rule enters the training key: nothing when it is off, so those keys stay as they were."""
+def settings(cfg: Optional[Mapping[str, Any]]) -> Optional[dict[str, Any]]:
+    """`selection.redraw` with its defaults filled in, or None when it names no objects (off). This is
+    also what enters the training key: nothing when off, so those keys stay as they were."""
     if not cfg or not cfg.get("objects"):
         return None
     return {"objects": [str(o) for o in cfg["objects"]], "max_px": float(cfg.get("max_px", 10.0)),
             "epoch": int(cfg.get("epoch", 20)), "max_draws": int(cfg.get("max_draws", 6))}
+
+
+def rule(cfg: Optional[Mapping[str, Any]], available: Sequence[str], every_n_epochs: int,
+         start_epoch: int) -> Optional[RedrawRule]:
+    """The rule from `selection.redraw`, checked, or None when it is off."""
+    s = settings(cfg)
+    if s is None:
+        return None
+    unknown = [o for o in s["objects"] if o not in available]
+    if unknown:
+        raise ValueError(f"selection.redraw.objects={s['objects']}: {unknown} not among this task's objects "
+                         f"{list(available)}; name some of those, or [] to turn the redraw off")
+    if s["max_px"] <= 0:
+        raise ValueError(f"selection.redraw.max_px={s['max_px']}: give a distance in pixels > 0")
+    epoch = s["epoch"]
+    if every_n_epochs <= 0 or epoch < start_epoch or epoch % every_n_epochs:
+        raise ValueError(f"selection.redraw.epoch={epoch} is not a selection check (checks at epochs >= "
+                         f"selection.start_epoch={start_epoch}, every selection.every_n_epochs={every_n_epochs}); "
+                         f"pick one of those epochs")
+    if s["max_draws"] < 1:
+        raise ValueError(f"selection.redraw.max_draws={s['max_draws']}: give 1 or more (1 = never start over)")
+    return RedrawRule(tuple(s["objects"]), s["max_px"], epoch, s["max_draws"])
 
 
 def draw_seed(seed: int, draw: int) -> int:

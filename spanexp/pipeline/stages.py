@@ -50,7 +50,7 @@ def train_key(cfg: DictConfig, dataset: ds.Dataset) -> dict:
                                                                              "log_every_n_steps")}
     selection = specs.plain(cfg.get("selection")) or {}
     selection.pop("raw_rollouts", None)  # a diagnostic beside the selection: it changes neither weights nor choice
-    rule = redraw.key(selection.pop("redraw", None))
+    rule = redraw.settings(selection.pop("redraw", None))
     if rule is not None and selection.get("every_n_epochs", 0) > 0:  # off: the keys of trainings made before it
         selection["redraw"] = rule
     if selection.get("every_n_epochs", 0) > 0:  # selection rolls out like evaluation does

@@ -70,15 +70,16 @@ def train(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progre
         seconds = 0.0
         while True:
             draw = len(rejected)
+            seed = redraw.draw_seed(int(cfg.seed), draw)
             last_draw = rule is None or draw + 1 >= rule.max_draws
-            trainer, module, selection, fit_seconds = _fit(cfg, dataset, run_dir, key, progress, draw, last_draw, rule)
+            trainer, module, selection, fit_seconds = _fit(cfg, dataset, run_dir, key, progress, draw, seed,
+                                                           last_draw, rule)
             seconds += fit_seconds
             if selection is None or selection.rejected is None:
                 break
-            print(f"[spanexp] draw {draw} (seed {redraw.draw_seed(int(cfg.seed), draw)}): the attention points "
-                  f"miss {selection.rejected} (px, limit {rule.max_px}) at epoch {rule.epoch}; starting draw "
-                  f"{draw + 1}", file=sys.stderr)
-            rejected = redraw.reject(run_dir, {"draw": draw, "seed": redraw.draw_seed(int(cfg.seed), draw),
+            print(f"[spanexp] draw {draw} (seed {seed}): the attention points miss {selection.rejected} (px, "
+                  f"limit {rule.max_px}) at epoch {rule.epoch}; starting draw {draw + 1}", file=sys.stderr)
+            rejected = redraw.reject(run_dir, {"draw": draw, "seed": seed,
                                                "epoch": rule.epoch, "missed_px": selection.rejected,
                                                "seconds": round(fit_seconds, 2), "history": selection.history},
                                      [run_dir / "checkpoints", run_dir / "csv", selection.path,
@@ -102,19 +103,17 @@ def train(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progre
                 "checkpoint": str(final), "chosen": chosen,
                 "selection": selection.summary() if selection is not None else None}
         if rule is not None:
-            info["draws"] = {"used": len(rejected), "seed": redraw.draw_seed(int(cfg.seed), len(rejected)),
-                             "rejected": rejected}
+            info["draws"] = {"used": draw, "seed": seed, "rejected": rejected}
         io.write_json(run_dir / "train.json", info)
         return final
 
 
-def _fit(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progress: bool, draw: int,
+def _fit(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progress: bool, draw: int, seed: int,
          last_draw: bool, rule: Optional[redraw.RedrawRule]):
     """One draw: seed, build, fit (resuming this draw's last.ckpt if there is one)."""
     import lightning as L
 
     ModelCheckpoint = _atomic_checkpoint_class()
-    seed = redraw.draw_seed(int(cfg.seed), draw)
     L.seed_everything(seed, workers=True, verbose=False)
     module = build_module(specs.plain(cfg.model))
     dm = build_datamodule(cfg, dataset, seed)
