@@ -1,6 +1,7 @@
 # @package _global_
 # Shared by every entry point: where things go and how Hydra names its run directories.
 seed: 0
+data_seed: null    # the demos' seed (null: seed); set it to train several seeds on one demo set
 sweep_name: null   # set by the sweeps: the tracking group
 hydra:
   run:

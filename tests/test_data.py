@@ -6,6 +6,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -242,3 +243,17 @@ def test_colour_jitter_turns_hue_about_grey_and_keeps_grey():
     assert not torch.allclose(out[0] - images[0], out[1] - images[1])  # one colour map per sequence
     with pytest.raises(ValueError, match="hue=2"):
         Augmentation(hue=2)
+
+
+def test_data_seed_picks_the_demos_and_leaves_the_training_seed_and_old_keys_alone(compose_cfg):
+    """data_seed: several training seeds on one demo set; null (the default) keys as before."""
+    from spanexp.pipeline import specs, stages
+
+    base = ["task=pick_place", "seed=2"]
+    own = specs.collect_spec(compose_cfg("train", base))
+    assert own.seed == 2 and own.key() == specs.collect_spec(compose_cfg("train", [*base, "data_seed=null"])).key()
+    shared = compose_cfg("train", [*base, "data_seed=3"])
+    assert specs.collect_spec(shared).key() == specs.collect_spec(compose_cfg("train", ["task=pick_place", "seed=3"])).key()
+    assert shared.seed == 2 and "seed=3" in stages.collect_command(shared, Path("d"))
+    with pytest.raises(specs.ConfigError, match="data_seed='x' must be an integer"):
+        specs.collect_spec(compose_cfg("train", [*base, "data_seed=x"]))

@@ -88,7 +88,7 @@ def demo_situation_key(cfg: DictConfig) -> str:
 
 
 def collect_spec(cfg: DictConfig) -> CollectSpec:
-    """The demos of `cfg.task` in the demo situation with `cfg.seed`."""
+    """The demos of `cfg.task` in the demo situation with `data_seed` (null: `seed`)."""
     spec = task_spec(cfg.task)
     demos = cfg.task.demos
     noise = demos.get("placement_noise")
@@ -102,12 +102,19 @@ def collect_spec(cfg: DictConfig) -> CollectSpec:
     per = int(demos.per_position)
     if per < 1:
         raise ConfigError(f"task.demos.per_position={per}: record at least 1 demo per position")
-    seed = cfg.seed
-    if not isinstance(seed, int) or isinstance(seed, bool):
-        raise ConfigError(f"seed={seed!r} must be an integer")
+    seed = data_seed(cfg)
     return CollectSpec(spec, situation(cfg[demo_situation_key(cfg)]), tuple(blocks), tuple(places), per, int(seed),
                        expert(cfg.expert), perturbation(demos.get("perturbation")),
                        table_colours(demos.get("table_colours")))
+
+
+def data_seed(cfg: DictConfig) -> int:
+    """The demos' seed: `data_seed`, or `seed` when it is null, so that training seeds can be
+    compared on one demo set (a training's own draws use `seed`)."""
+    name, seed = ("data_seed", cfg.get("data_seed")) if cfg.get("data_seed") is not None else ("seed", cfg.seed)
+    if not isinstance(seed, int) or isinstance(seed, bool):
+        raise ConfigError(f"{name}={seed!r} must be an integer")
+    return int(seed)
 
 
 def table_colours(value: Any) -> tuple[tuple[float, float, float, float], ...]:

@@ -24,7 +24,7 @@ def dataset_dir(cfg: DictConfig, spec=None) -> Path:
 
 def collect_command(cfg: DictConfig, root: Path) -> str:
     sit = cfg[specs.demo_situation_key(cfg)].name
-    return f"spanexp-collect task={cfg.task.name} situation={sit} seed={cfg.seed} dataset_dir={root}"
+    return f"spanexp-collect task={cfg.task.name} situation={sit} seed={specs.data_seed(cfg)} dataset_dir={root}"
 
 
 def collect_stage(cfg: DictConfig, progress: bool = True) -> ds.Dataset:

@@ -67,13 +67,13 @@ def train(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progre
         torch.set_num_threads(int(cfg.trainer.get("threads", 2)))
         rule = _redraw_rule(cfg)
         rejected = redraw.rejected(run_dir)
-        seconds = 0.0
+        seconds, resumed = 0.0, []
         while True:
             draw = len(rejected)
             seed = redraw.draw_seed(int(cfg.seed), draw)
             last_draw = rule is None or draw + 1 >= rule.max_draws
             trainer, module, selection, fit_seconds = _fit(cfg, dataset, run_dir, key, progress, draw, seed,
-                                                           last_draw, rule)
+                                                           last_draw, rule, resumed)
             seconds += fit_seconds
             if selection is None or selection.rejected is None:
                 break
@@ -99,7 +99,7 @@ def train(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progre
         figures = training_figures(load_checkpoint(str(final))[0], dataset, run_dir)
         info = {"figures": figures, "sha256": io.sha256_file(final),
                 "command": f"spanexp-train {' '.join(provenance.overrides())}",
-                "key": key, "seconds": round(seconds, 2), "metrics": metrics, "epochs": trainer.current_epoch,
+                "key": key, "seconds": round(seconds, 2), "resumed": resumed, "metrics": metrics, "epochs": trainer.current_epoch,
                 "checkpoint": str(final), "chosen": chosen,
                 "selection": selection.summary() if selection is not None else None}
         if rule is not None:
@@ -109,8 +109,11 @@ def train(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progre
 
 
 def _fit(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progress: bool, draw: int, seed: int,
-         last_draw: bool, rule: Optional[redraw.RedrawRule]):
-    """One draw: seed, build, fit (resuming this draw's last.ckpt if there is one)."""
+         last_draw: bool, rule: Optional[redraw.RedrawRule], resumed: list):
+    """One draw: seed, build, fit (resuming this draw's last.ckpt if there is one).
+
+    A resume is appended to `resumed` with the epochs its checkpoint had done: train.json's
+    `seconds` count only this process's fitting, so a reader needs to know the rest was earlier."""
     import lightning as L
 
     ModelCheckpoint = _atomic_checkpoint_class()
@@ -150,7 +153,9 @@ def _fit(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progres
     last = ckpt_dir / "last.ckpt"
     resume = str(last) if last.is_file() else None
     if resume:
-        print(f"[spanexp] resuming training from {last}", file=sys.stderr)
+        done = int(torch.load(last, map_location="cpu", weights_only=False).get("epoch", -1)) + 1
+        resumed.append({"draw": draw, "epochs_done": done})
+        print(f"[spanexp] resuming training from {last} ({done} epochs done)", file=sys.stderr)
     start = time.perf_counter()
     try:
         trainer.fit(module, datamodule=dm, ckpt_path=resume)

@@ -50,6 +50,8 @@ def test_kill_during_training_resumes_from_last_checkpoint(tmp_path):
     assert not list((tmp_path / "runs").rglob("model.ckpt"))
     out, result = _finish(tmp_path, extra)
     assert "resuming training from" in out
+    train_info = json.loads(next((tmp_path / "runs" / "train").glob("*/train.json")).read_text())
+    assert [r["draw"] for r in train_info["resumed"]] == [0] and 1 <= train_info["resumed"][0]["epochs_done"] < 8
     assert len(result["trials"]) == 6 and set(result["success_rate"]) >= {"taught", "untaught", "all"}
     assert not list(tmp_path.rglob("*.tmp"))
 
