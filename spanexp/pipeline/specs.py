@@ -102,8 +102,7 @@ def collect_spec(cfg: DictConfig) -> CollectSpec:
     per = int(demos.per_position)
     if per < 1:
         raise ConfigError(f"task.demos.per_position={per}: record at least 1 demo per position")
-    seed = data_seed(cfg)
-    return CollectSpec(spec, situation(cfg[demo_situation_key(cfg)]), tuple(blocks), tuple(places), per, int(seed),
+    return CollectSpec(spec, situation(cfg[demo_situation_key(cfg)]), tuple(blocks), tuple(places), per, data_seed(cfg),
                        expert(cfg.expert), perturbation(demos.get("perturbation")),
                        table_colours(demos.get("table_colours")))
 

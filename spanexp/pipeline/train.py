@@ -99,7 +99,8 @@ def train(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progre
         figures = training_figures(load_checkpoint(str(final))[0], dataset, run_dir)
         info = {"figures": figures, "sha256": io.sha256_file(final),
                 "command": f"spanexp-train {' '.join(provenance.overrides())}",
-                "key": key, "seconds": round(seconds, 2), "resumed": resumed, "metrics": metrics, "epochs": trainer.current_epoch,
+                "key": key, "seconds": round(seconds, 2), "resumed": resumed, "metrics": metrics,
+                "epochs": trainer.current_epoch,
                 "checkpoint": str(final), "chosen": chosen,
                 "selection": selection.summary() if selection is not None else None}
         if rule is not None:
