@@ -206,6 +206,33 @@ def test_place_grid_shows_each_block_place_combination(tmp_path):
     assert ends.loc["B", "not_lifted_%"] == 100.0 and "dropped_%" not in ends
 
 
+def test_placement_table_says_where_the_block_was_set_down(tmp_path):
+    """Per block and place: the median end offset from the sheet over the lifted trials, in cm
+    along the A..E line and across it; a trial that never lifted the block does not count."""
+    ends = [("A", "A", "success", [0.01, 0.002]), ("A", "A", "off_sheet", [0.03, 0.09]),
+            ("A", "A", "off_sheet", [0.02, 0.11]), ("B", "C", "not_lifted", [0.0, -0.09]),
+            ("B", "C", "off_sheet", [-0.01, -0.05])]
+    trials = [{"block_position": b, "place_position": q, "taught": b in "ACE", "place_taught": q in "ACE",
+               "success": end == "success", "outcome": end, "sheet_dxy_m": dxy, "seed": i}
+              for i, (b, q, end, dxy) in enumerate(ends)]
+    r = {"task": "pick_place", "model": "span", "situation": "dark", "alpha": 1.0, "seed": 3, "trials": trials,
+         "success_rate": {"all": 0.2}, "config": {"eval": {"trials_per_position": 1}}}
+    (tmp_path / "j").mkdir()
+    (tmp_path / "j" / "result.json").write_text(json.dumps(r))
+    df = agg.trials_frame(agg.find_results([tmp_path])[0])
+    t = agg.placement_table(df).set_index(["block_position", "place_position"])
+    assert t.loc[("A", "A"), "n"] == 3 and t.loc[("A", "A"), "along_cm"] == pytest.approx(9.0)
+    assert t.loc[("A", "A"), "across_cm"] == pytest.approx(2.0) and t.loc[("A", "A"), "success_%"] == pytest.approx(100 / 3)
+    assert t.loc[("B", "C"), "lifted_%"] == 50.0 and t.loc[("B", "C"), "along_cm"] == pytest.approx(-5.0)
+    assert set(t.situation) == {"dark"} and set(t.seed) == {3}
+    written = agg.write_tables(df, tmp_path / "tables", ["placement"])
+    assert "along_cm" in written["placement"].read_text()
+    for tr in trials:
+        del tr["sheet_dxy_m"]
+    (tmp_path / "j" / "result.json").write_text(json.dumps(r))
+    assert agg.placement_table(agg.trials_frame(agg.find_results([tmp_path])[0])).empty  # older results have none
+
+
 def _fixture_results(root: Path, extra: tuple = ()) -> None:
     """Small result files with the real schema (hand-made: the notebooks only read them)."""
     jobs = [("a", "span", [1, 1, 1, 1, 1], 1.0), ("b", "softmax_lstm", [1, 0, 1, 0, 0], 0.0), *extra]

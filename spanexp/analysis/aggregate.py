@@ -66,6 +66,8 @@ def trials_frame(results: list[dict]) -> pd.DataFrame:
                          "distance_px": (t.get("attention") or {}).get("mean_object_distance_px"),
                          "jitter_px": (t.get("attention") or {}).get("mean_jitter_px"),
                          "outcome": t.get("outcome"), "sheet_offset_m": t.get("sheet_offset_m"),
+                         "sheet_dx_m": (t.get("sheet_dxy_m") or [None, None])[0],
+                         "sheet_dy_m": (t.get("sheet_dxy_m") or [None, None])[1],
                          "labelled": t["block_position"] in "ABCDE" and len(t["block_position"]) == 1})
     return pd.DataFrame(rows)
 
@@ -190,7 +192,30 @@ def outcomes_table(df: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-TABLES = {"table1": table1, "table2": table2, "table3": table3, "alpha": alpha_table, "genmap": genmap_table, "outcomes": outcomes_table}
+def placement_table(df: pd.DataFrame) -> pd.DataFrame:
+    """Where pick-and-place sets the block down, per block and place: the median offset of the
+    block's end from the sheet's centre over the trials that lifted it (cm; `along` the A..E line,
+    + towards E; `across` it, + away from the arm). A success rate says a combination fails; this
+    says whether its blocks land one slot off, and whether the offset follows the place or the
+    block's start. Results made before offsets were recorded have none and are left out."""
+    if "sheet_dy_m" not in df or df.sheet_dy_m.isna().all():
+        return pd.DataFrame()
+    d = _paper_alpha(df[(df.task == "pick_place") & df.labelled & df.place_position.notna()])
+    rows = []
+    keys = ["task", "model", "situation", "seed", "block_position", "place_position"]
+    order = {name: i for i, name in enumerate(PAPER_SITUATIONS)}
+    groups = d.groupby(keys, sort=False, dropna=False)
+    for k, m in sorted(groups, key=lambda g: (g[0][0], g[0][1], order.get(g[0][2], len(order)), str(g[0][3]), *g[0][4:])):
+        lifted = m[(m.outcome != "not_lifted") & m.sheet_dy_m.notna()]
+        rows.append({**dict(zip(keys, k)), "n": len(m), "success_%": 100 * float(m.success.mean()),
+                     "lifted_%": 100 * len(lifted) / len(m),
+                     "along_cm": 100 * float(lifted.sheet_dy_m.median()) if len(lifted) else None,
+                     "across_cm": 100 * float(lifted.sheet_dx_m.median()) if len(lifted) else None})
+    return pd.DataFrame(rows)
+
+
+TABLES = {"table1": table1, "table2": table2, "table3": table3, "alpha": alpha_table, "genmap": genmap_table, "outcomes": outcomes_table,
+          "placement": placement_table}
 
 
 def table_names(names: Optional[Iterable[str]]) -> list[str]:
