@@ -53,3 +53,18 @@ if not trials.empty:
     pivot = trials.groupby(["model", "block_position"]).success.mean().unstack(0).mul(100).round(1)
     display(pivot)
     pivot.plot(kind="bar", rot=0, ylabel="success %", figsize=(6, 3))
+
+# %% [markdown]
+# ## Pick-and-place: how the trials ended, and where the blocks were set down
+#
+# `outcomes`: the share of each ending per block position. `placement`: per block and place, the
+# median of where the lifted blocks ended, in cm from the sheet's centre along the A..E line
+# (+ towards E); a row of one sign for a block position means its start, not the place, sets the miss.
+
+# %%
+if not trials.empty:
+    display(agg.outcomes_table(trials))
+    placement = agg.placement_table(trials)
+    if not placement.empty:
+        display(placement.pivot_table(index=["situation", "seed", "block_position"], columns="place_position",
+                                      values="along_cm").round(1))
