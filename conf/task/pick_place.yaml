@@ -9,8 +9,8 @@ attention_points: 8       # SPAN's k (the paper leaves it open): 8 here, so that
                           # sheet; with 5 all sat on the block and the hand (results/README.md, session 4).
                           # 12 did better in the default scene but lost darker lighting and the changed
                           # background (dev 51/4/0% against 28/28/31%; results/README.md, session 5); at today's recipe
-                          # 12 read the sheet in 5 of 7 draws where 8 missed; its one full training (seed 2) ended in
-                          # 8 points' band on dev trials (44/32/24%), not yet compared at more seeds (results/README.md, session 17)
+                          # 12 read the sheet in 5 of 7 draws where 8 missed (session 17), but at three training seeds
+                          # it lost the background and obstacles (dev means 23.5/5.7% against 35.5/24.3%; session 18)
 joint_noise: 0.3          # augmentation=default's joint-input noise for this task (picking keeps 0.2): 0.3 did better
                           # than 0.2 at both development seeds (mean of 8 cells 35.8 against 31.8%; results/README.md, session 7)
 max_epochs: 300           # trainer=default's epochs for this task (picking keeps 150): its 27 demos were still being fitted
