@@ -58,6 +58,7 @@ def trials_frame(results: list[dict]) -> pd.DataFrame:
     rows = []
     for r in results:
         for t in r["trials"]:
+            dx, dy = t.get("sheet_dxy_m") or (None, None)
             rows.append({"task": r["task"], "model": r["model"], "situation": r["situation"],
                          "alpha": r.get("alpha"), "seed": r.get("seed"), "sweep": r.get("sweep"),
                          "block_position": t["block_position"], "block_offset": t.get("block_offset"),
@@ -66,8 +67,7 @@ def trials_frame(results: list[dict]) -> pd.DataFrame:
                          "distance_px": (t.get("attention") or {}).get("mean_object_distance_px"),
                          "jitter_px": (t.get("attention") or {}).get("mean_jitter_px"),
                          "outcome": t.get("outcome"), "sheet_offset_m": t.get("sheet_offset_m"),
-                         "sheet_dx_m": (t.get("sheet_dxy_m") or [None, None])[0],
-                         "sheet_dy_m": (t.get("sheet_dxy_m") or [None, None])[1],
+                         "sheet_dx_m": dx, "sheet_dy_m": dy,
                          "labelled": t["block_position"] in "ABCDE" and len(t["block_position"]) == 1})
     return pd.DataFrame(rows)
 
@@ -182,14 +182,19 @@ def outcomes_table(df: pd.DataFrame) -> pd.DataFrame:
         return pd.DataFrame()
     d = _paper_alpha(df[df.outcome.notna() & df.labelled])
     rows, present = [], [name for name in outcome.OUTCOMES if name in set(d.outcome)]
-    groups = d.groupby(["task", "model", "situation", "seed"], sort=False, dropna=False)
-    order = {name: i for i, name in enumerate(PAPER_SITUATIONS)}  # the paper's order, other situations after
-    for keys, m in sorted(groups, key=lambda g: (g[0][0], g[0][1], order.get(g[0][2], len(order)), str(g[0][3]))):
+    for keys, m in _in_paper_order(d.groupby(["task", "model", "situation", "seed"], sort=False, dropna=False)):
         for block, b in [("all", m), *sorted(m.groupby("block_position"))]:
             shares = b.outcome.value_counts(normalize=True)
             rows.append({**dict(zip(["task", "model", "situation", "seed"], keys)), "block_position": block,
                          **{f"{name}_%": 100 * float(shares.get(name, 0.0)) for name in present}, "n": len(b)})
     return pd.DataFrame(rows)
+
+
+def _in_paper_order(groups) -> list:
+    """Groups keyed (task, model, situation, seed, ...) sorted with the situations in the paper's
+    order (others after them) and seeds that may be missing (NaN) compared as text."""
+    order = {name: i for i, name in enumerate(PAPER_SITUATIONS)}
+    return sorted(groups, key=lambda g: (g[0][0], g[0][1], order.get(g[0][2], len(order)), str(g[0][3]), *g[0][4:]))
 
 
 def placement_table(df: pd.DataFrame) -> pd.DataFrame:
@@ -203,9 +208,7 @@ def placement_table(df: pd.DataFrame) -> pd.DataFrame:
     d = _paper_alpha(df[(df.task == "pick_place") & df.labelled & df.place_position.notna()])
     rows = []
     keys = ["task", "model", "situation", "seed", "block_position", "place_position"]
-    order = {name: i for i, name in enumerate(PAPER_SITUATIONS)}
-    groups = d.groupby(keys, sort=False, dropna=False)
-    for k, m in sorted(groups, key=lambda g: (g[0][0], g[0][1], order.get(g[0][2], len(order)), str(g[0][3]), *g[0][4:])):
+    for k, m in _in_paper_order(d.groupby(keys, sort=False, dropna=False)):
         lifted = m[(m.outcome != "not_lifted") & m.sheet_dy_m.notna()]
         rows.append({**dict(zip(keys, k)), "n": len(m), "success_%": 100 * float(m.success.mean()),
                      "lifted_%": 100 * len(lifted) / len(m),
