@@ -186,6 +186,29 @@ def test_table_colours_give_each_demo_its_table_and_leave_the_old_key_alone(comp
         specs.collect_spec(compose_cfg("collect", [*base, "+task.demos.table_colours=[[2,0,0,1]]"]))
 
 
+def test_block_spread_moves_only_the_block_along_the_line_and_leaves_the_old_key_alone(compose_cfg):
+    """task.demos.block_spread: each demo's block starts up to s m along the A..E line from its taught
+    position (the same for every attempt); the scatter, expert and images of the rest are the demo they
+    were, the key is unchanged without it, and a spread that would reach an untaught position fails."""
+    from spanexp.data.collect import record_episode
+    from spanexp.pipeline import specs
+
+    base = ["task=picking", "task.demos.positions=[C]", "task.demos.per_position=2", "task.demos.perturbation=null"]
+    plain_spec = specs.collect_spec(compose_cfg("collect", base))
+    spec = specs.collect_spec(compose_cfg("collect", [*base, "+task.demos.block_spread=0.025"]))
+    assert "block_spread" not in plain_spec.key() and spec.key()["block_spread"] == 0.025
+    assert plain_spec.key() == specs.collect_spec(compose_cfg("collect", [*base, "+task.demos.block_spread=null"])).key()
+    trial = spec.trials()[0]
+    plain, spread = record_episode(plain_spec, 0, trial), record_episode(spec, 0, trial)
+    shift = spread.meta["block_offset"] - plain.meta["block_offset"]
+    assert 0.0 < abs(shift) <= 0.025 and spread.meta["block_position"] == "C"
+    moved = spread.extras["block_pos"][0] - plain.extras["block_pos"][0]
+    np.testing.assert_allclose(moved[:2], [0.0, shift], atol=1e-6)      # along the line only, same placement noise
+    assert record_episode(spec, 1, trial).meta["block_offset"] != spread.meta["block_offset"]
+    with pytest.raises(specs.ConfigError, match=r"block_spread=0.03 must lie in \[0, 0.025\] m"):
+        specs.collect_spec(compose_cfg("collect", [*base, "+task.demos.block_spread=0.03"]))
+
+
 def test_joint_noise_comes_from_the_task_unless_overridden(compose_cfg):
     def noise(*overrides):
         return compose_cfg("train", list(overrides)).augmentation.joint_noise

@@ -39,6 +39,7 @@ class CollectSpec:
     expert: ExpertConfig = field(default_factory=ExpertConfig)
     perturbation: Optional[PerturbationConfig] = None  # wobble on the demos' commands (None = clean)
     table_colours: tuple[tuple[float, float, float, float], ...] = ()  # demo i on colour i mod n (() = the situation's)
+    block_spread: float = 0.0  # demo i's block start moves along the A..E line by U(-s, s) m (0 = off)
 
     def trials(self) -> list[Trial]:
         blocks = layout.resolve_all(self.positions)
@@ -55,7 +56,18 @@ class CollectSpec:
             key.pop("perturbation")
         if not self.table_colours:
             key.pop("table_colours")
+        if not self.block_spread:
+            key.pop("block_spread")
         return key
+
+    def trial_of(self, index: int, trial: Trial) -> Trial:
+        """Demo `index`'s trial with its block start moved along the line by its own draw, the same
+        for every attempt (a human places the block once and redoes the demo), from a stream of its
+        own so that the task's placement noise and the expert's draws stay as they were."""
+        if not self.block_spread:
+            return trial
+        shift = np.random.default_rng([self.seed, index, 2]).uniform(-self.block_spread, self.block_spread)
+        return replace(trial, block=layout.Slot(trial.block.label, trial.block.offset + float(shift)))
 
     def situation_of(self, index: int) -> Situation:
         """The scene demo `index` is recorded in: the situation, on table colour index mod n. A pair's
@@ -86,6 +98,7 @@ def record_episode(spec: CollectSpec, index: int, trial: Trial) -> ep.Episode:
     expert.cfg = spec.expert
     scene = spec.situation_of(index)
     env.task.situation = scene  # read at reset only; the compiled model does not depend on it
+    trial = spec.trial_of(index, trial)
     for attempt in range(MAX_ATTEMPTS):
         ss = np.random.SeedSequence([spec.seed, index, attempt])
         env_seed, expert_seed = ss.generate_state(2)

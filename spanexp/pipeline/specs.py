@@ -104,7 +104,7 @@ def collect_spec(cfg: DictConfig) -> CollectSpec:
         raise ConfigError(f"task.demos.per_position={per}: record at least 1 demo per position")
     return CollectSpec(spec, situation(cfg[demo_situation_key(cfg)]), tuple(blocks), tuple(places), per, data_seed(cfg),
                        expert(cfg.expert), perturbation(demos.get("perturbation")),
-                       table_colours(demos.get("table_colours")))
+                       table_colours(demos.get("table_colours")), block_spread(demos.get("block_spread"), spec))
 
 
 def data_seed(cfg: DictConfig) -> int:
@@ -114,6 +114,22 @@ def data_seed(cfg: DictConfig) -> int:
     if not isinstance(seed, int) or isinstance(seed, bool):
         raise ConfigError(f"{name}={seed!r} must be an integer")
     return int(seed)
+
+
+def block_spread(value: Any, demo_task: TaskSpec) -> float:
+    """`task.demos.block_spread` (m, null / absent / 0 = off). Spread and the demos' placement noise
+    together stay within half the A..E spacing, so every demo's block starts nearer its taught
+    position than any other: the untaught positions stay untaught."""
+    if value is None:
+        return 0.0
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(f"task.demos.block_spread={value!r}: give a distance in metres, or null")
+    room = layout.SPACING / 2 - demo_task.placement_noise
+    if not 0.0 <= value <= room + 1e-12:
+        raise ConfigError(f"task.demos.block_spread={value} must lie in [0, {room:.3f}] m: with the demos' placement "
+                          f"noise ({demo_task.placement_noise} m) it may reach at most half the {layout.SPACING} m spacing, "
+                          f"or a demo's block would start nearer an untaught position than its own")
+    return float(value)
 
 
 def table_colours(value: Any) -> tuple[tuple[float, float, float, float], ...]:
