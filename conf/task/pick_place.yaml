@@ -29,6 +29,8 @@ demos:
   places: ${task.taught}
   per_position: 3
   placement_noise: 0.02     # block (and sheet) scatter of the demos, m (our choice: a hand-placed block varies; null = placement_noise)
+  # no block_spread: block starts spread +-2.5 cm along the line lost the default scene and the obstacles at both
+  # development seeds and left the set-down from B as it was (mean of 8 cells 37.3 against 41.0%; results/README.md, session 19)
   # no table_colours: demos on three table colours removed the changed background's point shift but
   # lost level in the default scene (development mean of 8 cells 44.7 against 50.5%; results/README.md, session 12)
   # no perturbation: picking's wandering demos (std 0.03) did worse here at 150 and 300 epochs at both development

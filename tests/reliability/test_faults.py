@@ -47,6 +47,7 @@ def test_altered_cached_checkpoint_is_caught(compose_cfg):
     ("augmentation.point_noise=-0.1", "point_noise=-0.1"),
     ("eval.n_workers=0", "n_workers=0"),
     ("task.demos.placement_noise=0.5", "task.demos.placement_noise=0.5"),
+    ("+task.demos.block_spread=0.1", "task.demos.block_spread=0.1 must lie in [0, 0.025] m"),
 ])
 def test_bad_config_fails_before_work(tmp_path, override, needle):
     out = _cli("spanexp.run", [f"paths.root={tmp_path}", *TINY, override])
