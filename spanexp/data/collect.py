@@ -26,6 +26,7 @@ from . import dataset as ds
 from . import episode as ep
 
 MAX_ATTEMPTS = 3
+OPTIONAL_FIELDS = ("perturbation", "table_colours", "block_spread")  # CollectSpec fields that are off when falsy
 
 
 @dataclass(frozen=True)
@@ -49,15 +50,12 @@ class CollectSpec:
         return [Trial(b, p) for b in blocks for p in places for _ in range(self.per_position)]
 
     def key(self) -> dict[str, Any]:
-        """Everything that determines the bytes of the dataset. Without a perturbation the key
-        leaves it out, so datasets recorded before the option existed keep their names."""
+        """Everything that determines the bytes of the dataset. An option that is off is left out,
+        so datasets recorded before the option existed keep their names."""
         key = {"format": ds.FORMAT, **asdict(self)}
-        if self.perturbation is None:
-            key.pop("perturbation")
-        if not self.table_colours:
-            key.pop("table_colours")
-        if not self.block_spread:
-            key.pop("block_spread")
+        for name in OPTIONAL_FIELDS:
+            if not getattr(self, name):
+                key.pop(name)
         return key
 
     def trial_of(self, index: int, trial: Trial) -> Trial:
