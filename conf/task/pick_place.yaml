@@ -35,6 +35,6 @@ demos:
   # lost level in the default scene (development mean of 8 cells 44.7 against 50.5%; results/README.md, session 12)
   # no perturbation: picking's wandering demos (std 0.03) did worse here at 150 and 300 epochs at both development
   # seeds (300: seed 0 failed, seed 1 65/63/69/45 -> 57/59/48/5%; results/README.md, sessions 7 and 10)
-  # no grasp_offset: demos gripping the block up to +-3 cm along it (and +-1.2 cm in height) came out level at
-  # 300 epochs (development mean of 8 cells 41.5 against 41.0%): seed 0 gained every situation, seed 1 lost
-  # every one (obstacles 37.6 -> 3.2%), though its blocks from B were then set down at the sheet (results/README.md, session 20)
+  # no grasp_offset yet: demos gripping the block up to +-3 cm along it (and +-1.2 cm in height) beat the recipe at
+  # 300 epochs over three development seeds (mean of 12 cells 42.4 against 37.9%, untaught blocks 43.7 against 27.0%)
+  # but lost the obstacles at two of them (3.2 and 7.6%); Table III not re-run with it (results/README.md, session 20)
