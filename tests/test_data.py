@@ -142,8 +142,8 @@ def test_wobbled_demos_leave_the_path_come_back_and_still_succeed(compose_cfg):
     from spanexp.pipeline import specs
 
     base = ["task=pick_place", "task.demos.positions=[C]", "task.demos.places=[E]", "task.demos.per_position=1"]
-    clean = specs.collect_spec(compose_cfg("collect", base))
-    wobbly = specs.collect_spec(compose_cfg("collect", [*base, "+task.demos.perturbation.std=0.03"]))
+    clean = specs.collect_spec(compose_cfg("collect", [*base, "task.demos.perturbation=null"]))
+    wobbly = specs.collect_spec(compose_cfg("collect", [*base, "task.demos.perturbation=null", "+task.demos.perturbation.std=0.03"]))
     assert "perturbation" not in clean.key() and wobbly.key()["perturbation"]["std"] == 0.03
     trial = clean.trials()[0]
     a, b = record_episode(clean, 0, trial), record_episode(wobbly, 0, trial)
@@ -152,16 +152,16 @@ def test_wobbled_demos_leave_the_path_come_back_and_still_succeed(compose_cfg):
     assert lateral.max() > 0.01                       # it wandered by more than a centimetre...
     assert np.abs(b.joints[:, 7] - a.joints[:, 7]).max() < 0.05  # ...the gripper did not
     # a shifted grasp point: the block hangs in the hand where the clean demo's does not, and is still placed
-    shifted = specs.collect_spec(compose_cfg("collect", [*base, "+task.demos.perturbation.grasp_offset=[0,0.02,0.012]"]))
+    shifted = specs.collect_spec(compose_cfg("collect", [*base, "task.demos.perturbation=null", "+task.demos.perturbation.grasp_offset=[0,0.02,0.012]"]))
     c = record_episode(shifted, 0, trial)
     in_hand = lambda e: e.extras["block_pos"][50] - e.extras["hand_pos"][50]  # noqa: E731
     assert c.meta["success"] and np.abs(in_hand(c) - in_hand(a))[1:].max() > 0.002
     with pytest.raises(specs.ConfigError, match="grasp_offset=.*at most 0.01 / 0.03 / 0.02"):
-        specs.collect_spec(compose_cfg("collect", [*base, "+task.demos.perturbation.grasp_offset=[0,0.1,0]"]))
+        specs.collect_spec(compose_cfg("collect", [*base, "task.demos.perturbation=null", "+task.demos.perturbation.grasp_offset=[0,0.1,0]"]))
     with pytest.raises(specs.ConfigError, match="std=-0.1 must be >= 0"):
-        specs.collect_spec(compose_cfg("collect", [*base, "+task.demos.perturbation.std=-0.1"]))
+        specs.collect_spec(compose_cfg("collect", [*base, "task.demos.perturbation=null", "+task.demos.perturbation.std=-0.1"]))
     with pytest.raises(specs.ConfigError, match="fields are std, tau, calm_steps"):
-        specs.collect_spec(compose_cfg("collect", [*base, "+task.demos.perturbation.sigma=1"]))
+        specs.collect_spec(compose_cfg("collect", [*base, "task.demos.perturbation=null", "+task.demos.perturbation.sigma=1"]))
 
 
 def test_table_colours_give_each_demo_its_table_and_leave_the_old_key_alone(compose_cfg):
@@ -231,21 +231,24 @@ def test_epochs_come_from_the_task_unless_overridden(compose_cfg):
 
 
 def test_picking_demos_wander_by_default_and_std_0_gives_the_clean_key(compose_cfg):
-    """conf/task/picking.yaml wobbles its demos (session 9); pick_place keeps clean demos, and
-    `task.demos.perturbation.std=0` is the clean dataset with its old cache key."""
+    """conf/task/picking.yaml wobbles its demos (session 9); pick_place's grip the block at shifted
+    points without wandering (session 21), and `task.demos.perturbation.std=0` is the clean
+    dataset with its old cache key."""
     from spanexp.pipeline import specs
 
     def key(*overrides):
         return specs.collect_spec(compose_cfg("collect", list(overrides))).key()
 
     assert key("task=picking")["perturbation"]["std"] == 0.03
-    assert "perturbation" not in key("task=pick_place")
+    assert key("task=pick_place")["perturbation"]["grasp_offset"] == (0.0, 0.03, 0.012)
+    assert "perturbation" not in key("task=pick_place", "task.demos.perturbation=null")
     clean = key("task=picking", "task.demos.perturbation.std=0")
     assert "perturbation" not in clean and clean != key("task=picking")
     assert clean == key("task=picking", "task.demos.perturbation=null")
-    same = key("task=pick_place", "+task.demos.perturbation.std=0.03")  # tau, calm_steps: the defaults
-    assert same == key("task=pick_place", "+task.demos.perturbation={std:0.03,tau:8.0,calm_steps:6}")
-    assert same == key("task=pick_place", "+task.demos.perturbation={std:0.03,tau:8,calm_steps:6}")
+    same = key("task=pick_place", "task.demos.perturbation=null", "+task.demos.perturbation.std=0.03")  # tau, calm_steps: the defaults
+    assert same == key("task=pick_place", "task.demos.perturbation=null", "+task.demos.perturbation={std:0.03,tau:8.0,calm_steps:6}")
+    assert same == key("task=pick_place", "task.demos.perturbation=null",
+                       "+task.demos.perturbation={std:0.03,tau:8,calm_steps:6}")
 
 
 def test_colour_jitter_turns_hue_about_grey_and_keeps_grey():

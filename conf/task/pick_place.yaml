@@ -33,8 +33,11 @@ demos:
   # development seeds and left the set-down from B as it was (mean of 8 cells 37.3 against 41.0%; results/README.md, session 19)
   # no table_colours: demos on three table colours removed the changed background's point shift but
   # lost level in the default scene (development mean of 8 cells 44.7 against 50.5%; results/README.md, session 12)
-  # no perturbation: picking's wandering demos (std 0.03) did worse here at 150 and 300 epochs at both development
+  # no wander (perturbation.std): picking's wandering demos (std 0.03) did worse here at 150 and 300 epochs at both development
   # seeds (300: seed 0 failed, seed 1 65/63/69/45 -> 57/59/48/5%; results/README.md, sessions 7 and 10)
-  # no grasp_offset yet: demos gripping the block up to +-3 cm along it (and +-1.2 cm in height) beat the recipe at
-  # 300 epochs over three development seeds (mean of 12 cells 42.4 against 37.9%, untaught blocks 43.7 against 27.0%)
-  # but lost the obstacles at two of them (3.2 and 7.6%); Table III not re-run with it (results/README.md, session 20)
+  perturbation:
+    grasp_offset: [0.0, 0.03, 0.012]   # half-ranges (m, x y z): each demo grips the block up to +-3 cm along it and
+                          # +-1.2 cm in height, and the expert centres the block, not the hand, on the sheet (our choice;
+                          # a person's grasp varies). Over three development seeds at 300 epochs: mean of 12 cells 42.4
+                          # against 37.9%, untaught blocks in the default scene 43.7 against 27.0%, but the obstacles
+                          # 17.5 against 24.3%: some block points jump to the green box (results/README.md, sessions 20-21)
