@@ -135,6 +135,31 @@ def test_augmentation_noises_inputs_only_and_offsets_are_per_sequence():
         Augmentation(joint_offset=-1)
 
 
+def test_patches_stand_still_over_a_sequence_in_one_colour_each():
+    """augmentation.patches: rectangles of one colour, at one place in every frame of a sequence,
+    up to n of them, each sequence its own; the joints are untouched."""
+    import torch
+
+    from spanexp.data.datamodule import Augmentation
+
+    torch.manual_seed(0)
+    images, joints = torch.full((64, 4, 3, 32, 32), 0.5), torch.rand(64, 4, 2)
+    out, same_joints = Augmentation(patches=2).apply(images, joints)
+    assert torch.equal(same_joints, joints)
+    changed = (out != images).any(dim=2)                          # [B, T, H, W]
+    assert torch.equal(changed, changed[:, :1].expand_as(changed))  # the same pixels in every frame
+    assert torch.equal(out, out[:, :1].expand_as(out))            # and the same colours
+    area = changed[:, 0].sum(dim=(1, 2))
+    assert (area == 0).any() and (area > 0).float().mean() > 0.5  # 0..2 per sequence: some clean, most not
+    assert area.max() <= 2 * 4 * 4                                # two patches of at most 4 x 4 px (12.5% of 32)
+    one = Augmentation(patches=1).apply(images, joints)[0][:, 0]
+    for frame in one[(one != 0.5).any(dim=1).flatten(1).any(dim=1)]:
+        colours = frame.flatten(1).T[(frame != 0.5).any(dim=0).flatten()]
+        assert torch.equal(colours, colours[:1].expand_as(colours))  # one patch, one colour
+    with pytest.raises(ValueError, match=r"patches=0.5: give a whole number of patches in \[0, 8\]"):
+        Augmentation(patches=0.5)
+
+
 def test_wobbled_demos_leave_the_path_come_back_and_still_succeed(compose_cfg):
     """task.demos.perturbation: the demo's arm wanders off the clean demo's path (same seeds)
     but grasps and places; without it the dataset key (and so every cached name) is unchanged."""

@@ -28,16 +28,19 @@ class Augmentation:
     joint_offset: float = 0.0     # std of one Gaussian offset per sequence and joint, on normalised joints
     hue: float = 0.0              # per-sequence hue turn about the grey axis, U(-h, h) of a full turn (0.5 = 180 deg)
     saturation: float = 0.0       # per-sequence saturation scale, U(1 - s, 1 + s)
+    patches: int = 0              # per sequence, U{0..n} rectangles of one random colour each, held in place over its frames
 
     def __post_init__(self):
         for name in ("image_noise", "brightness", "contrast", "joint_noise", "point_noise", "joint_offset", "hue",
                      "saturation"):
             if not 0.0 <= getattr(self, name) <= 1.0:
                 raise ValueError(f"augmentation.{name}={getattr(self, name)} must lie in [0, 1]")
+        if not (isinstance(self.patches, int) and 0 <= self.patches <= MAX_PATCHES):
+            raise ValueError(f"augmentation.patches={self.patches!r}: give a whole number of patches in [0, {MAX_PATCHES}]")
 
     def active(self) -> bool:
         return any((self.image_noise, self.brightness, self.contrast, self.joint_noise, self.joint_offset, self.hue,
-                    self.saturation))
+                    self.saturation, self.patches))
 
     def apply(self, images: torch.Tensor, joints: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """images [B, T, 3, H, W] float, joints [B, T, D]; returns noisy copies."""
@@ -45,6 +48,8 @@ class Augmentation:
             return images, joints
         b = images.shape[0]
         shape = (b, 1, 1, 1, 1)
+        if self.patches:  # objects in the scene first: the light and the camera noise fall on them too
+            images = paste_patches(images, self.patches)
         if self.hue or self.saturation:
             images = torch.einsum("bij,btjhw->btihw", colour_matrices(b, self.hue, self.saturation, images.device), images)
         if self.contrast:
@@ -62,6 +67,40 @@ class Augmentation:
             # the whole sequence does not, so only the image can tell where the arm really is
             joints = joints + torch.randn(b, 1, joints.shape[-1], device=joints.device) * self.joint_offset
         return images.clamp(0, 1), joints
+
+
+MAX_PATCHES = 8
+PATCH_SIDE = (0.05, 0.125)  # a patch's side as a fraction of the frame's: 3-8 px of 64, about a block's size
+
+
+def paste_patches(images: torch.Tensor, n: int) -> torch.Tensor:
+    """Paste U{0..n} rectangles of one random colour each into every frame of each sequence of
+    `images` [B, T, 3, H, W], at the same place in all its frames, as objects standing still.
+
+    Why: a net trained on one scene may read a block-like or block-coloured object the demos
+    never had as the block (with obstacles, points jump to the green box; results/README.md,
+    session 21). Targets stay clean, so the image loss teaches the net to see past them.
+    """
+    b, _, _, h, w = images.shape
+    device = images.device
+    counts = torch.randint(0, n + 1, (b,), device=device)
+    rows, cols = torch.arange(h, device=device), torch.arange(w, device=device)
+    for i in range(n):
+        ph = _sides(b, h, device)
+        pw = _sides(b, w, device)
+        top = (torch.rand(b, device=device) * (h - ph + 1)).long()
+        left = (torch.rand(b, device=device) * (w - pw + 1)).long()
+        inside_r = (rows >= top[:, None]) & (rows < (top + ph)[:, None])
+        inside_c = (cols >= left[:, None]) & (cols < (left + pw)[:, None])
+        mask = inside_r[:, :, None] & inside_c[:, None, :] & (counts > i)[:, None, None]  # [B, H, W]
+        colour = torch.rand(b, 3, device=device, dtype=images.dtype)
+        images = torch.where(mask[:, None, None], colour[:, None, :, None, None], images)
+    return images
+
+
+def _sides(b: int, size: int, device) -> torch.Tensor:
+    lo, hi = (max(1, round(f * size)) for f in PATCH_SIDE)
+    return torch.randint(lo, hi + 1, (b,), device=device)
 
 
 def colour_matrices(n: int, hue: float, saturation: float, device=None) -> torch.Tensor:
