@@ -244,6 +244,24 @@ def test_joint_noise_comes_from_the_task_unless_overridden(compose_cfg):
     assert noise("task=pick_place", "augmentation=none") == 0.0
 
 
+def test_patches_come_from_the_task_and_stay_out_of_the_key_when_off(compose_cfg):
+    """pick_place trains with patches; picking (and patches=0) keep the keys of earlier trainings."""
+    from types import SimpleNamespace
+
+    from spanexp.pipeline import stages
+
+    def key(*overrides):
+        cfg = compose_cfg("train", list(overrides))
+        return cfg.augmentation.get("patches"), stages.train_key(cfg, SimpleNamespace(manifest={"key": "d"}))["augmentation"]
+
+    assert key("task=picking") == (0, {"image_noise": 0.02, "brightness": 0.05, "contrast": 0.1, "joint_noise": 0.2,
+                                       "point_noise": 0.0})
+    patches, augmentation = key("task=pick_place")
+    assert patches == 3 and augmentation["patches"] == 3      # conf/task/pick_place.yaml: patches
+    assert "patches" not in key("task=pick_place", "augmentation.patches=0")[1]
+    assert key("task=pick_place", "augmentation=none")[0] is None
+
+
 def test_epochs_come_from_the_task_unless_overridden(compose_cfg):
     def epochs(cfg_name, *overrides):
         return compose_cfg(cfg_name, list(overrides)).trainer.max_epochs

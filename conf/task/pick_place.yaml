@@ -19,6 +19,9 @@ max_epochs: 300           # trainer=default's epochs for this task (picking keep
 ema_decay: 0.995         # model.ema_decay for this task (picking keeps 0, off): selection and model.ckpt use a moving average of
                           # the weights (~200 steps). Against the raw weights of the same two development trainings, on the
                           # same trials: mean of 8 cells 45.7 against 41.2%, 6 cells better (results/README.md, session 14)
+patches: 3                # augmentation=default's random-colour patches for this task (picking keeps 0, none): at three
+                          # development seeds the obstacles 31.7 against 17.5% (the points stay on the block, not the boxes),
+                          # default scene 51.3 against 57.5%, mean of 12 cells 43.5 against 42.4% (results/README.md, session 22)
 attention_objects: [block, sheet]   # selection.redraw: a training whose attention points miss one of these at epoch 20
                           # starts over from a new draw; every failed training had none on the sheet (results/README.md, session 16)
 positions: [A, B, C, D, E]

@@ -58,8 +58,11 @@ def train_key(cfg: DictConfig, dataset: ds.Dataset) -> dict:
     model = specs.plain(cfg.model)
     if not model.get("ema_decay"):  # off: the key of trainings made before the option existed
         model.pop("ema_decay", None)
+    augmentation = specs.plain(cfg.augmentation)
+    if not augmentation.get("patches"):  # off: the key of trainings made before the option existed
+        augmentation.pop("patches", None)
     return {"format": TRAIN_FORMAT, "dataset": dataset.manifest["key"], "model": model,
-            "data": specs.plain(cfg.data), "augmentation": specs.plain(cfg.augmentation), "trainer": trainer,
+            "data": specs.plain(cfg.data), "augmentation": augmentation, "trainer": trainer,
             "selection": selection, "seed": cfg.seed}
 
 
