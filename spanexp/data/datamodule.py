@@ -166,6 +166,8 @@ class EpisodeDataModule(L.LightningDataModule):
         self.bounds: Optional[np.ndarray] = None
         self._train: Optional[Dataset] = None
         self._val: Optional[Dataset] = None
+        self._shuffle: Optional[torch.Generator] = None
+        self._shuffle_state: Optional[torch.Tensor] = None
 
     def setup(self, stage: Optional[str] = None) -> None:
         if self._train is not None:
@@ -187,9 +189,20 @@ class EpisodeDataModule(L.LightningDataModule):
         self.train_indices, self.val_indices = train_idx, val_idx
 
     def train_dataloader(self) -> DataLoader:
-        g = torch.Generator().manual_seed(self.seed)
-        return DataLoader(self._train, batch_size=self.batch_size, shuffle=True, generator=g,
+        self._shuffle = torch.Generator().manual_seed(self.seed)
+        if self._shuffle_state is not None:  # a resume: draw the orders the killed run would have drawn next
+            self._shuffle.set_state(self._shuffle_state)
+            self._shuffle_state = None
+        return DataLoader(self._train, batch_size=self.batch_size, shuffle=True, generator=self._shuffle,
                           num_workers=self.num_workers, drop_last=False)
+
+    def state_dict(self) -> dict:
+        """Kept in every checkpoint: without it a resumed training would shuffle its next epoch
+        as its first, and end with other weights than an uninterrupted one."""
+        return {"shuffle": self._shuffle.get_state()} if self._shuffle is not None else {}
+
+    def load_state_dict(self, state: dict) -> None:
+        self._shuffle_state = state.get("shuffle")
 
     def val_dataloader(self):
         if self._val is None:

@@ -241,7 +241,8 @@ def _result(cfg, ckpt, records, rates, intervals, seconds, figures, extra) -> di
         "timings": {"eval_seconds": round(seconds, 2), **extra.get("timings", {})},
         "figures": figures,
         "provenance": {"command": provenance.command(), "overrides": provenance.overrides(),
-                       "git": provenance.git_commit(), "versions": provenance.versions()},
+                       "git": provenance.git_commit(), "versions": provenance.versions(),
+                       "machine": provenance.machine()},
         **{k: v for k, v in extra.items() if k != "timings"},
     }
 

@@ -31,6 +31,31 @@ def versions() -> dict:
     return out
 
 
+# The vector units that decide which kernels oneDNN runs: the same config and seed train to other
+# bits on a CPU with another set of them, or at another thread count (results/README.md, session 23).
+ISA_FLAGS = ("avx2", "avx512f", "avx512_bf16", "avx512_fp16", "amx_bf16", "amx_tile")
+
+
+def machine() -> dict:
+    """The CPU, recorded beside each training (with its thread count) and each result."""
+    import torch
+
+    flags: set[str] = set()
+    model = platform.processor()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            name, _, value = line.partition(":")
+            if name.strip() == "model name":
+                model = value.strip()
+            elif name.strip() == "flags":
+                flags = set(value.split())
+                break
+    except OSError:
+        pass
+    return {"cpu": model, "isa": [f for f in ISA_FLAGS if f in flags],
+            "capability": torch.backends.cpu.get_cpu_capability()}
+
+
 def overrides() -> list[str]:
     try:
         from hydra.core.hydra_config import HydraConfig

@@ -100,6 +100,7 @@ def train(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progre
         info = {"figures": figures, "sha256": io.sha256_file(final),
                 "command": f"spanexp-train {' '.join(provenance.overrides())}",
                 "key": key, "seconds": round(seconds, 2), "resumed": resumed, "metrics": metrics,
+                "machine": {**provenance.machine(), "threads": torch.get_num_threads()},
                 "epochs": trainer.current_epoch,
                 "checkpoint": str(final), "chosen": chosen,
                 "selection": selection.summary() if selection is not None else None}
@@ -116,6 +117,8 @@ def _fit(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progres
     A resume is appended to `resumed` with the epochs its checkpoint had done: train.json's
     `seconds` count only this process's fitting, so a reader needs to know the rest was earlier."""
     import lightning as L
+
+    from .random_state import RandomState
 
     ModelCheckpoint = _atomic_checkpoint_class()
     L.seed_everything(seed, workers=True, verbose=False)
@@ -136,7 +139,7 @@ def _fit(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progres
     best = ModelCheckpoint(dirpath=ckpt_dir, filename="best", monitor=monitor, mode="min", save_last=True,
                            save_top_k=1, enable_version_counter=False,
                            save_on_train_epoch_end=not dm.val_indices)
-    callbacks = [best]
+    callbacks = [best, RandomState()]
     selection = _selection(cfg, run_dir, rule, last_draw)
     if selection is not None:
         callbacks.append(selection)

@@ -10,6 +10,8 @@ import sys
 import time
 from pathlib import Path
 
+import pytest
+
 from tests.conftest import ROOT
 
 BASE = ["task.demos.per_position=1", "trainer=smoke", "selection=off", "preview=false", "logger=none",
@@ -92,3 +94,45 @@ def test_resumed_training_keeps_the_csv_rows_logged_before_the_kill(tmp_path):
     rows = (tmp_path / "csv" / "metrics.csv").read_text().splitlines()
     assert rows[0].split(",") == ["select/success", "step", "train/loss"]
     assert rows[1:] == [",0,0.5", "0.25,7,0.4"]
+
+
+class _Killed(Exception):
+    pass
+
+
+def test_a_resumed_training_ends_with_the_weights_of_an_uninterrupted_one(compose_cfg, tiny_picking, tmp_path,
+                                                                          monkeypatch):
+    """A training stopped after its first epoch and re-run must end bit for bit where one run
+    straight through does: the shuffle order and the input noise go on as if never stopped."""
+    import lightning as L
+    import torch
+    from lightning.pytorch.callbacks import Callback
+
+    from spanexp.pipeline import stages
+    from spanexp.pipeline.train import train
+
+    cfg = compose_cfg("train", ["task.demos.per_position=1", "trainer=smoke", "trainer.max_epochs=3", "selection=off",
+                                "logger=none", "data.batch_size=2"])
+    key = stages.train_key(cfg, tiny_picking)
+    straight = train(cfg, tiny_picking, tmp_path / "straight", key, progress=False)
+
+    class KillAfterFirstEpoch(Callback):
+        def on_train_epoch_start(self, trainer, module):
+            if trainer.current_epoch == 1:
+                raise _Killed  # last.ckpt holds epoch 0, as a kill during epoch 1 would leave it
+
+    class Trainer(L.Trainer):
+        def __init__(self, *args, callbacks=(), **kwargs):
+            super().__init__(*args, callbacks=[*callbacks, KillAfterFirstEpoch()], **kwargs)
+
+    with monkeypatch.context() as m:
+        m.setattr(L, "Trainer", Trainer)
+        with pytest.raises(_Killed):
+            train(cfg, tiny_picking, tmp_path / "killed", key, progress=False)
+    resumed = train(cfg, tiny_picking, tmp_path / "killed", key, progress=False)
+    info = json.loads((tmp_path / "killed" / "train.json").read_text())
+    assert info["resumed"] == [{"draw": 0, "epochs_done": 1}]
+    assert info["machine"]["threads"] == 1 and isinstance(info["machine"]["isa"], list)  # what else sets the bits
+    a, b = (torch.load(p, map_location="cpu", weights_only=False)["state_dict"] for p in (straight, resumed))
+    assert a.keys() == b.keys()
+    assert all(torch.equal(a[k], b[k]) for k in a), [k for k in a if not torch.equal(a[k], b[k])]
