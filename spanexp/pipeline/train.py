@@ -114,11 +114,11 @@ def _fit(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progres
          last_draw: bool, rule: Optional[redraw.RedrawRule], resumed: list):
     """One draw: seed, build, fit (resuming this draw's last.ckpt if there is one).
 
-    A resume is appended to `resumed` with the epochs its checkpoint had done: train.json's
-    `seconds` count only this process's fitting, so a reader needs to know the rest was earlier."""
+    A resume is appended to `resumed` with the epochs its checkpoint had done; the seconds
+    returned include the earlier segments' fitting up to their last checkpoint (FitClock)."""
     import lightning as L
 
-    from .random_state import RandomState
+    from .resume import FitClock, RandomState
 
     ModelCheckpoint = _atomic_checkpoint_class()
     L.seed_everything(seed, workers=True, verbose=False)
@@ -139,7 +139,8 @@ def _fit(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progres
     best = ModelCheckpoint(dirpath=ckpt_dir, filename="best", monitor=monitor, mode="min", save_last=True,
                            save_top_k=1, enable_version_counter=False,
                            save_on_train_epoch_end=not dm.val_indices)
-    callbacks = [best, RandomState()]
+    clock = FitClock()
+    callbacks = [best, RandomState(), clock]
     selection = _selection(cfg, run_dir, rule, last_draw)
     if selection is not None:
         callbacks.append(selection)
@@ -165,7 +166,7 @@ def _fit(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progres
         trainer.fit(module, datamodule=dm, ckpt_path=resume)
     finally:
         tracking.finish(logger)
-    return trainer, module, selection, time.perf_counter() - start
+    return trainer, module, selection, clock.before + time.perf_counter() - start
 
 
 def _verify(final: Path, run_dir: Path) -> None:

@@ -129,9 +129,12 @@ def test_a_resumed_training_ends_with_the_weights_of_an_uninterrupted_one(compos
         m.setattr(L, "Trainer", Trainer)
         with pytest.raises(_Killed):
             train(cfg, tiny_picking, tmp_path / "killed", key, progress=False)
+    first = torch.load(tmp_path / "killed" / "checkpoints" / "last.ckpt", map_location="cpu", weights_only=True)
+    first_seconds = first["callbacks"]["FitClock"]["seconds"]
     resumed = train(cfg, tiny_picking, tmp_path / "killed", key, progress=False)
     info = json.loads((tmp_path / "killed" / "train.json").read_text())
     assert info["resumed"] == [{"draw": 0, "epochs_done": 1}]
+    assert info["seconds"] > first_seconds > 0  # the killed segment's fitting is counted too
     assert info["machine"]["threads"] == 1 and isinstance(info["machine"]["isa"], list)  # what else sets the bits
     a, b = (torch.load(p, map_location="cpu", weights_only=False)["state_dict"] for p in (straight, resumed))
     assert a.keys() == b.keys()

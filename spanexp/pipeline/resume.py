@@ -1,0 +1,58 @@
+"""What a checkpoint keeps beyond Lightning's own, so that a training killed and re-run goes on
+as the same run: the process-wide random streams and the fitting time so far.
+
+Lightning restores weights, optimiser, schedule and epoch, but not these: the input noise and
+patches would be drawn afresh from the seed, so a resumed training ended with other weights than
+an uninterrupted one, and train.json's `seconds` counted only the last segment (results/README.md,
+sessions 22-23).
+"""
+from __future__ import annotations
+
+import random
+import time
+from typing import Any
+
+import numpy as np
+import torch
+from lightning.pytorch.callbacks import Callback
+
+
+class RandomState(Callback):
+    """Saves the global random states with each checkpoint and sets them back on a resume.
+
+    Tensors and plain numbers only, so that a checkpoint still loads with `weights_only=True`."""
+
+    def state_dict(self) -> dict[str, Any]:
+        _, keys, pos, has_gauss, cached = np.random.get_state()
+        return {"torch": torch.get_rng_state(), "python": random.getstate(),
+                "numpy": {"keys": torch.from_numpy(keys.astype(np.int64)), "pos": int(pos),
+                          "has_gauss": int(has_gauss), "cached_gaussian": float(cached)}}
+
+    def load_state_dict(self, state_dict: dict[str, Any]) -> None:
+        torch.set_rng_state(state_dict["torch"])
+        version, internal, gauss_next = state_dict["python"]
+        random.setstate((version, tuple(internal), gauss_next))
+        n = state_dict["numpy"]
+        np.random.set_state(("MT19937", n["keys"].numpy().astype(np.uint32), n["pos"], n["has_gauss"],
+                             n["cached_gaussian"]))
+
+
+class FitClock(Callback):
+    """The seconds of fitting up to each checkpoint, added up over the segments of a resumed run
+    (the time between a segment's last checkpoint and its kill is not counted)."""
+
+    def __init__(self) -> None:
+        self.before = 0.0
+        self._start = time.perf_counter()
+
+    def on_fit_start(self, trainer, pl_module) -> None:
+        self._start = time.perf_counter()
+
+    def seconds(self) -> float:
+        return self.before + time.perf_counter() - self._start
+
+    def state_dict(self) -> dict[str, Any]:
+        return {"seconds": self.seconds()}
+
+    def load_state_dict(self, state_dict: dict[str, Any]) -> None:
+        self.before = float(state_dict["seconds"])
