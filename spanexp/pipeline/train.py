@@ -4,7 +4,6 @@ from __future__ import annotations
 import os
 import shutil
 import sys
-import time
 from pathlib import Path
 from typing import Any, Optional
 
@@ -161,12 +160,11 @@ def _fit(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progres
         done = int(torch.load(last, map_location="cpu", weights_only=False).get("epoch", -1)) + 1
         resumed.append({"draw": draw, "epochs_done": done})
         print(f"[spanexp] resuming training from {last} ({done} epochs done)", file=sys.stderr)
-    start = time.perf_counter()
     try:
         trainer.fit(module, datamodule=dm, ckpt_path=resume)
     finally:
         tracking.finish(logger)
-    return trainer, module, selection, clock.before + time.perf_counter() - start
+    return trainer, module, selection, clock.seconds()
 
 
 def _verify(final: Path, run_dir: Path) -> None:
