@@ -62,6 +62,7 @@ def train(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progre
     with FileLock(str(run_dir) + ".lock"):
         if final.is_file():
             _verify(final, run_dir)
+            _note_other_machine(cfg, run_dir)
             return final
         torch.set_num_threads(int(cfg.trainer.get("threads", 2)))
         rule = _redraw_rule(cfg)
@@ -174,6 +175,21 @@ def _verify(final: Path, run_dir: Path) -> None:
     if info.get("sha256") and io.sha256_file(final) != info["sha256"]:
         raise io.CorruptArtefact(f"{final}: checksum differs from {info_path} (altered or truncated). Rebuild it: "
                                  f"rm -r {run_dir} and re-run {info.get('command', 'spanexp-train')}")
+
+
+def _note_other_machine(cfg: DictConfig, run_dir: Path) -> None:
+    """Say so when the cached training was made at another thread count or on another CPU.
+
+    Neither is part of the key (the config is the same), but either gives other bits, so a
+    user who expected to retrain here learns that the weights came from elsewhere."""
+    made = (io.read_json(run_dir / "train.json") if (run_dir / "train.json").is_file() else {}).get("machine")
+    if not made:
+        return
+    here = {"cpu": provenance.machine()["cpu"], "threads": int(cfg.trainer.get("threads", 2))}
+    differ = [f"{k} {made.get(k)!r} (here {v!r})" for k, v in here.items() if made.get(k) != v]
+    if differ:
+        print(f"[spanexp] using the cached training {run_dir}, made with {', '.join(differ)}: the same config, "
+              f"so it is reused; retraining here would give other bits (rm -r {run_dir} to retrain)", file=sys.stderr)
 
 
 def _selection_on(cfg: DictConfig) -> bool:

@@ -38,6 +38,16 @@ def test_altered_cached_checkpoint_is_caught(compose_cfg):
         stages.train_stage(cfg, progress=False)
 
 
+def test_a_cached_training_made_at_another_thread_count_is_reused_with_a_note(compose_cfg, capsys):
+    first = stages.train_stage(compose_cfg("train", TINY), progress=False)  # trainer=smoke: 1 thread
+    capsys.readouterr()
+    assert stages.train_stage(compose_cfg("train", TINY), progress=False) == first
+    assert "made with" not in capsys.readouterr().err  # the same machine and threads: nothing to say
+    assert stages.train_stage(compose_cfg("train", [*TINY, "trainer.threads=2"]), progress=False) == first
+    err = capsys.readouterr().err
+    assert "made with threads 1 (here 2)" in err and f"rm -r {first.parent}" in err
+
+
 @pytest.mark.parametrize("override,needle", [
     ("eval.trials_per_position=0", "trials_per_position=0"),
     ("eval.positions=[0.5]", "off the workspace"),
