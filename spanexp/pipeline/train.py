@@ -61,10 +61,9 @@ def train(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progre
     final = run_dir / FINAL
     with FileLock(str(run_dir) + ".lock"):
         if final.is_file():
-            _verify(final, run_dir)
-            _note_other_machine(cfg, run_dir)
+            _note_other_machine(cfg, _verify(final, run_dir), run_dir)
             return final
-        torch.set_num_threads(int(cfg.trainer.get("threads", 2)))
+        torch.set_num_threads(_threads(cfg))
         rule = _redraw_rule(cfg)
         rejected = redraw.rejected(run_dir)
         seconds, resumed = 0.0, []
@@ -168,24 +167,29 @@ def _fit(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progres
     return trainer, module, selection, clock.seconds()
 
 
-def _verify(final: Path, run_dir: Path) -> None:
-    """A cached checkpoint must match the checksum recorded when it was written."""
+def _threads(cfg: DictConfig) -> int:
+    return int(cfg.trainer.get("threads", 2))
+
+
+def _verify(final: Path, run_dir: Path) -> dict:
+    """A cached checkpoint must match the checksum recorded when it was written; returns its train.json."""
     info_path = run_dir / "train.json"
     info = io.read_json(info_path) if info_path.is_file() else {}
     if info.get("sha256") and io.sha256_file(final) != info["sha256"]:
         raise io.CorruptArtefact(f"{final}: checksum differs from {info_path} (altered or truncated). Rebuild it: "
                                  f"rm -r {run_dir} and re-run {info.get('command', 'spanexp-train')}")
+    return info
 
 
-def _note_other_machine(cfg: DictConfig, run_dir: Path) -> None:
+def _note_other_machine(cfg: DictConfig, info: dict, run_dir: Path) -> None:
     """Say so when the cached training was made at another thread count or on another CPU.
 
     Neither is part of the key (the config is the same), but either gives other bits, so a
     user who expected to retrain here learns that the weights came from elsewhere."""
-    made = (io.read_json(run_dir / "train.json") if (run_dir / "train.json").is_file() else {}).get("machine")
+    made = info.get("machine")
     if not made:
         return
-    here = {"cpu": provenance.machine()["cpu"], "threads": int(cfg.trainer.get("threads", 2))}
+    here = {"cpu": provenance.machine()["cpu"], "threads": _threads(cfg)}
     differ = [f"{k} {made.get(k)!r} (here {v!r})" for k, v in here.items() if made.get(k) != v]
     if differ:
         print(f"[spanexp] using the cached training {run_dir}, made with {', '.join(differ)}: the same config, "
