@@ -7,8 +7,9 @@ Variants, each in a fresh process (so peak RSS is its own):
   stepwise_fp32    one call per time step (as a closed-loop controller runs it), fp32: the reference
   batched_fp32     encoders/decoders over all frames of the batch at once, fp32
   batched_bf16     the same under torch.autocast("cpu", bfloat16)
-  default          the path spanexp-train uses (model/span.yaml + trainer/default.yaml)
-Then one closed-loop step: ModelPolicy.act (batch 1, 1 thread), fp32 and bf16 (eval default),
+  default          the path spanexp-train uses (model/span.yaml + trainer/default.yaml; its
+                   precision `auto` is bf16 on a CPU with AMX/AVX512-BF16, else fp32)
+Then one closed-loop step: ModelPolicy.act (batch 1, 1 thread), fp32 and bf16 (eval.precision=auto picks one),
 and the arithmetic behind the ratios: the pass's FLOPs (torch's FlopCounterMode, forward and
 backward), the rate each variant reached, and this CPU's matmul ceiling in fp32 and bf16 at the
 same thread count, so the rate a 4x speedup would need can be read against what the CPU can do.
@@ -28,6 +29,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from spanexp.models.precision import cpu_info, eval_precision, train_precision  # noqa: E402
+
 
 def one_variant(name: str, threads: int, batch: int, reps: int) -> dict:
     import torch
@@ -40,7 +43,7 @@ def one_variant(name: str, threads: int, batch: int, reps: int) -> dict:
     if name != "default":
         module.chunk, module.channels_last = 0, False
         module.net.to(memory_format=torch.contiguous_format)
-    bf16 = name == "batched_bf16" or (name == "default" and trainer.precision == "bf16-mixed")
+    bf16 = name == "batched_bf16" or (name == "default" and train_precision(trainer.precision) == "bf16-mixed")
     opt = torch.optim.Adam(module.parameters(), lr=1e-3)
     images = torch.randint(0, 256, (12, 100, 64, 64, 3), dtype=torch.uint8)
     joints = torch.rand(12, 100, 8)
@@ -77,18 +80,20 @@ def pass_flops(batch: int) -> float:
     return counter.get_total_flops() * 12 / batch
 
 
-def matmul_gflops(threads: int, dtype: str, n: int = 2048, reps: int = 10) -> float:
-    """This CPU's dense-matmul rate: the ceiling no convolution pass here can beat."""
+def matmul_gflops(threads: int, dtype: str, n: int = 2048, reps: int = 10, budget_s: float = 5.0) -> float:
+    """This CPU's dense-matmul rate: the ceiling no convolution pass here can beat. Stops after
+    `budget_s` (an emulated bfloat16 matmul takes seconds each on a CPU without bfloat16 units)."""
     import torch
 
     torch.set_num_threads(threads)
     a = torch.rand(n, n, dtype=getattr(torch, dtype))
     b = torch.rand(n, n, dtype=getattr(torch, dtype))
     a @ b
-    start = time.perf_counter()
-    for _ in range(reps):
+    start, done = time.perf_counter(), 0
+    while done < reps and (done == 0 or time.perf_counter() - start < budget_s):
         a @ b
-    return 2 * n ** 3 * reps / (time.perf_counter() - start) / 1e9
+        done += 1
+    return 2 * n ** 3 * done / (time.perf_counter() - start) / 1e9
 
 
 def _module():
@@ -141,13 +146,16 @@ def main() -> None:
         row = json.loads(out)
         rows.append(row)
         print(f"{name:<14} seconds/pass: {row['seconds']:6.2f}   peak_mb: {row['peak_mb']:7.0f}", flush=True)
+    print(f"default path on this CPU ({cpu_info()[0]}): trainer.precision=auto runs {train_precision('auto')}")
     ref = rows[0]["seconds"]
     default = rows[-1]
     for row in rows[1:]:
         print(f"{row['variant']:<14} x{ref / row['seconds']:.2f} vs stepwise_fp32")
-    ms32 = step_ms("fp32")
-    ms = step_ms("bf16")
-    print(f"closed-loop step (ModelPolicy.act, batch 1, 1 thread): fp32 {ms32:.2f} ms, bf16 (default) {ms:.2f} ms")
+    ms32, ms16 = step_ms("fp32"), step_ms("bf16")
+    auto = eval_precision("auto")
+    ms = ms16 if auto == "bf16" else ms32
+    print(f"closed-loop step (ModelPolicy.act, batch 1, 1 thread): fp32 {ms32:.2f} ms, bf16 {ms16:.2f} ms; "
+          f"the default (eval.precision=auto) runs {auto} on this CPU")
     flops = pass_flops(args.batch)
     print(f"pass FLOPs (forward + backward, FlopCounterMode): {flops / 1e9:.0f} G")
     for row in rows:

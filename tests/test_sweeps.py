@@ -264,13 +264,17 @@ def test_committed_results_point_at_committed_checkpoints():
 
 @pytest.mark.parametrize("sweep, job", [("table1", "model=span"), ("table1", "model=softmax_lstm"),
                                         ("table3", "situation=default")])
-def test_sweeps_still_reach_their_committed_checkpoints(sweep, job, tmp_path):
+def test_sweeps_still_reach_their_committed_checkpoints(sweep, job, tmp_path, monkeypatch):
     """A recipe change that alters a table's training key must come with a re-run: the committed
-    results/ name the checkpoint a sweep job would train, and `spanexp-eval` replays it."""
+    results/ name the checkpoint a sweep job would train, and `spanexp-eval` replays it. They were
+    trained where precision `auto` is bf16 (a CPU with AMX-BF16), so the test runs as if there."""
     from types import SimpleNamespace
 
     from spanexp import io
+    from spanexp.models import precision
     from spanexp.pipeline import specs, stages
+
+    monkeypatch.setattr(precision, "cpu_info", lambda: ("a CPU with AMX-BF16", frozenset({"amx_bf16"})))
 
     result = json.loads((ROOT / "results" / sweep / "jobs" / job / "result.json").read_text())
     ckpt = (ROOT / "results" / sweep / "jobs" / job / result["archived"]["checkpoint"]).resolve()

@@ -54,7 +54,7 @@ def make_policy(cfg: DictConfig, env, ckpt: Optional[Path]):
     import torch
 
     torch.set_num_threads(int(cfg.eval.threads))
-    return ModelPolicy(module, input_mix=float(cfg.eval.input_mix), precision=str(cfg.eval.precision))
+    return ModelPolicy(module, input_mix=float(cfg.eval.input_mix), precision=specs.eval_precision(cfg))
 
 
 def check_checkpoint(cfg: DictConfig, meta: dict, ckpt: Path) -> None:
@@ -73,6 +73,7 @@ def check_checkpoint(cfg: DictConfig, meta: dict, ckpt: Path) -> None:
 
 def eval_key(cfg: DictConfig, ckpt: Optional[Path]) -> dict:
     ev = {k: v for k, v in specs.plain(cfg.eval).items() if k != "n_workers"}  # same trials, any worker count
+    ev["precision"] = specs.eval_precision(cfg)  # auto: what this CPU runs
     return {"format": RESULT_FORMAT, "policy": str(cfg.policy), "ckpt": io.sha256_file(ckpt) if ckpt else None,
             "task": specs.plain(cfg.task), "situation": specs.plain(cfg.situation), "eval": ev}
 

@@ -7,6 +7,8 @@ import sys
 from importlib import metadata
 from pathlib import Path
 
+from ..models.precision import cpu_info
+
 PACKAGES = ("torch", "lightning", "mujoco", "dm-control", "hydra-core", "omegaconf", "numpy", "pandas", "spanexp")
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -40,18 +42,7 @@ def machine() -> dict:
     """The CPU, recorded beside each training (with its thread count) and each result."""
     import torch
 
-    flags: set[str] = set()
-    model = platform.processor()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            name, _, value = line.partition(":")
-            if name.strip() == "model name":
-                model = value.strip()
-            elif name.strip() == "flags":
-                flags = set(value.split())
-                break
-    except OSError:
-        pass
+    model, flags = cpu_info()
     return {"cpu": model, "isa": [f for f in ISA_FLAGS if f in flags],
             "capability": torch.backends.cpu.get_cpu_capability()}
 

@@ -35,7 +35,7 @@ def _save(trainer, path: Path) -> None:
 class ClosedLoopSelection(Callback):
     def __init__(self, task: TaskSpec, situation: Situation, taught: list[str], path: Path, every_n_epochs: int = 10,
                  start_epoch: int = 20, trials_per_position: int = 2, seed: int = 50000, input_mix: float = 1.0,
-                 precision: str = "bf16", raw_rollouts: bool = True, redraw: Optional[RedrawRule] = None,
+                 precision: str = "auto", raw_rollouts: bool = True, redraw: Optional[RedrawRule] = None,
                  last_draw: bool = True):
         self.task, self.situation, self.path = task, situation, Path(path)
         slots = layout.resolve_all(taught)

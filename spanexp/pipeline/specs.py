@@ -10,6 +10,7 @@ from typing import Any, Mapping, Optional
 from omegaconf import DictConfig, OmegaConf
 
 from ..data.collect import CollectSpec
+from ..models import precision
 from ..sim import layout
 from ..sim.expert import ExpertConfig
 from ..sim.perturbation import PerturbationConfig
@@ -77,7 +78,20 @@ def selection_rollout(cfg: DictConfig) -> dict[str, Any]:
     config has an eval group, else its defaults; `spanexp-train` alone has none, or (with threads=one)
     one that holds only the thread count, and must key and select as `spanexp-run` does."""
     return {"input_mix": float(OmegaConf.select(cfg, "eval.input_mix", default=1.0)),
-            "precision": str(OmegaConf.select(cfg, "eval.precision", default="bf16"))}
+            "precision": eval_precision(cfg)}
+
+
+def eval_precision(cfg: DictConfig) -> str:
+    """eval.precision with `auto` resolved for this CPU (bf16 where it has bfloat16 units, else fp32)."""
+    try:
+        return precision.eval_precision(OmegaConf.select(cfg, "eval.precision", default="auto"))
+    except ValueError as err:
+        raise ConfigError(str(err)) from None
+
+
+def train_precision(cfg: DictConfig) -> str:
+    """trainer.precision with `auto` resolved for this CPU (bf16-mixed where it has bfloat16 units, else 32-true)."""
+    return precision.train_precision(cfg.trainer.precision)
 
 
 def demo_situation_key(cfg: DictConfig) -> str:
@@ -184,7 +198,6 @@ def validate_eval(cfg: DictConfig) -> None:
     mix = float(ev.input_mix)
     if not 0.0 <= mix <= 1.0:
         raise ConfigError(f"eval.input_mix={mix} must lie in [0, 1] (1 = feed back the measured joints only)")
-    if str(ev.precision) not in ("bf16", "fp32"):
-        raise ConfigError(f"eval.precision={ev.precision!r}: use bf16 or fp32")
+    eval_precision(cfg)
     if str(cfg.policy) not in ("model", "expert", "hold"):
         raise ConfigError(f"policy={cfg.policy!r} is unknown: use model, expert or hold")

@@ -149,7 +149,7 @@ def _fit(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progres
     tc = cfg.trainer
     trainer = L.Trainer(
         default_root_dir=str(run_dir), accelerator="cpu", devices=1, max_epochs=int(tc.max_epochs),
-        precision=tc.precision, gradient_clip_val=tc.gradient_clip_val, logger=logger,
+        precision=specs.train_precision(cfg), gradient_clip_val=tc.gradient_clip_val, logger=logger,
         log_every_n_steps=int(tc.log_every_n_steps), check_val_every_n_epoch=int(tc.check_val_every_n_epoch),
         enable_progress_bar=bool(tc.enable_progress_bar) and progress, deterministic=bool(tc.deterministic),
         callbacks=callbacks, enable_model_summary=False, num_sanity_val_steps=0,

@@ -8,6 +8,7 @@ import torch
 
 from ..data.datamodule import denormalize, normalize, to_model_images
 from ..models.module import SequenceModule
+from ..models.precision import eval_precision
 from ..models.registry import load_checkpoint
 
 
@@ -15,11 +16,10 @@ class ModelPolicy:
     """`input_mix` = p mixes the measured joints with the net's own last prediction:
     input = p * measured + (1 - p) * predicted (EIPL's closed-loop trick); 1 = measured only."""
 
-    def __init__(self, module: SequenceModule, input_mix: float = 1.0, precision: str = "bf16"):
+    def __init__(self, module: SequenceModule, input_mix: float = 1.0, precision: str = "auto"):
         if not 0.0 <= input_mix <= 1.0:
             raise ValueError(f"eval.input_mix={input_mix} must lie in [0, 1] (1 = measured joints only)")
-        if precision not in ("bf16", "fp32"):
-            raise ValueError(f"eval.precision={precision!r}: use bf16 or fp32")
+        precision = eval_precision(precision)
         if not bool(module.bounds_set):
             raise ValueError("the checkpoint has no joint bounds: it was not trained by spanexp-train")
         self.module = module.eval()
