@@ -84,6 +84,9 @@ def test_model_job_is_cached_and_trains_once_over_situations(compose_cfg, tmp_pa
         assert {"block_position", "taught", "success", "seed"} <= set(t)
     assert {"taught", "untaught", "all"} <= set(r1["success_rate"]) and "interval_99" in r1
     assert r1["provenance"]["versions"]["torch"] and "commit" in r1["provenance"]["git"]
+    from spanexp.models.precision import eval_precision
+
+    assert r1["provenance"]["machine"]["eval_precision"] == eval_precision("auto")  # what this CPU ran
     # the interpolation probe on the same checkpoint: the expert's base joint is monotonic in the offset
     from spanexp.eval.probe import base_joint_table
 

@@ -243,7 +243,7 @@ def _result(cfg, ckpt, records, rates, intervals, seconds, figures, extra) -> di
         "figures": figures,
         "provenance": {"command": provenance.command(), "overrides": provenance.overrides(),
                        "git": provenance.git_commit(), "versions": provenance.versions(),
-                       "machine": provenance.machine()},
+                       "machine": {**provenance.machine(), "eval_precision": specs.eval_precision(cfg)}},
         **{k: v for k, v in extra.items() if k != "timings"},
     }
 

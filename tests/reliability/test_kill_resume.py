@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -58,23 +59,33 @@ def test_kill_during_training_resumes_from_last_checkpoint(tmp_path):
     assert not list(tmp_path.rglob("*.tmp"))
 
 
-def test_kill_during_evaluation_then_complete_result(tmp_path):
-    proc = _start(tmp_path, [])
-    _wait_for("runs/eval/*", tmp_path)
+@pytest.fixture(scope="module")
+def killed_in_evaluation(tmp_path_factory) -> tuple[Path, str, dict]:
+    """A job killed during its evaluation, then re-run to the end (its paths.root, output, result)."""
+    root = tmp_path_factory.mktemp("killed_eval")
+    proc = _start(root, [])
+    _wait_for("runs/eval/*", root)
     proc.send_signal(signal.SIGKILL)
     proc.wait()
-    assert not list((tmp_path / "runs" / "eval").rglob("result.json"))  # no partial result, ever
-    out, result = _finish(tmp_path, [])
+    assert not list((root / "runs" / "eval").rglob("result.json"))  # no partial result, ever
+    out, result = _finish(root, [])
+    return root, out, result
+
+
+def test_kill_during_evaluation_then_complete_result(killed_in_evaluation):
+    _, out, result = killed_in_evaluation
     assert "resuming training" not in out  # the finished checkpoint was reused
     assert len(result["trials"]) == 6
 
 
-def test_truncated_checkpoint_is_reported_with_path(tmp_path):
-    out, result = _finish(tmp_path, [])
-    ckpt = Path(result["checkpoint"])
+def test_truncated_checkpoint_is_reported_with_path(killed_in_evaluation, tmp_path):
+    root, _, result = killed_in_evaluation
+    copy = tmp_path / "root"  # the shared job stays intact for any test after this one
+    shutil.copytree(root / "runs" / "train", copy / "runs" / "train")
+    ckpt = copy / Path(result["checkpoint"]).relative_to(root)
     ckpt.write_bytes(ckpt.read_bytes()[:1000])
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    bad = subprocess.run([sys.executable, "-m", "spanexp.eval", f"paths.root={tmp_path}", f"ckpt_path={ckpt}",
+    bad = subprocess.run([sys.executable, "-m", "spanexp.eval", f"paths.root={copy}", f"ckpt_path={ckpt}",
                           *BASE], cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
     assert bad.returncode == 2 and str(ckpt) in bad.stderr and "spanexp-train" in bad.stderr
 
