@@ -160,8 +160,8 @@ def main() -> None:
     print(f"pass FLOPs (forward + backward, FlopCounterMode): {flops / 1e9:.0f} G")
     for row in rows:
         print(f"{row['variant']:<14} {flops / row['seconds'] / 1e9:6.0f} GFLOP/s")
-    print(f"matmul ceiling ({args.threads} threads, 2048^2): fp32 {matmul_gflops(args.threads, 'float32'):.0f} GFLOP/s, "
-          f"bf16 {matmul_gflops(args.threads, 'bfloat16'):.0f} GFLOP/s; 4x the step-wise loop needs "
+    print(f"matmul ceiling ({args.threads} threads, 2048^2): fp32 {matmul_gflops(args.threads, 'float32'):.1f} GFLOP/s, "
+          f"bf16 {matmul_gflops(args.threads, 'bfloat16'):.1f} GFLOP/s; 4x the step-wise loop needs "
           f"{4 * flops / ref / 1e9:.0f} GFLOP/s")
     print(f"speedup_vs_stepwise: {ref / default['seconds']:.2f}")
     print(f"peak_mb: {default['peak_mb']:.0f}")
