@@ -6,7 +6,7 @@ places: ${task.places}          # pick_place only
 seed: 100000                    # evaluation seeds; selection and demos use others
 input_mix: 1.0                  # p in p*measured + (1-p)*predicted joints fed back (1 = measured)
 precision: auto                 # policy inference: bf16 autocast (0.8-1.2 ms/step with AMX/AVX512-BF16) or fp32;
-                                # auto = bf16 on a CPU with bfloat16 units, else fp32 (1.6 ms/step against bf16's 11.8 ms
+                                # auto = bf16 on a CPU with bfloat16 units, else fp32 (1.6 ms/step against bf16's 10-12 ms
                                 # on an AVX2-only CPU; results/README.md, session 25)
 threads: 1                      # torch threads per rollout process
 n_workers: auto                 # rollout processes; auto = cores / threads (here 2), 1 under threads=one or joblib

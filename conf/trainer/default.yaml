@@ -2,7 +2,7 @@
 max_epochs: ${oc.select:task.max_epochs,150}   # our choice for the 2-core budget (a task may set its own: pick_place 300);
                                                 # session 1's 300-epoch Table II run generalised worse (results/README.md)
 precision: auto           # bf16-mixed (bfloat16 autocast) on a CPU with AMX-BF16 or AVX512-BF16, else 32-true: without
-                          # those units bfloat16 is emulated and a training pass runs 6x slower than float32 (AMD EPYC,
+                          # those units bfloat16 is emulated and a training pass runs ~10x slower than float32 (AMD EPYC,
                           # AVX2 only; results/README.md, session 25). Or set bf16-mixed / 32-true (Lightning's names).
 gradient_clip_val: 1.0
 log_every_n_steps: 1
