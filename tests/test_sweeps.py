@@ -60,7 +60,7 @@ HAVE_RAY = importlib.util.find_spec("ray") is not None and \
     importlib.util.find_spec("hydra_plugins.hydra_ray_launcher") is not None
 
 
-@pytest.mark.parametrize("launcher", ["local", "local_submitit", pytest.param(
+@pytest.mark.parametrize("launcher", ["local", pytest.param("local_submitit", marks=pytest.mark.slow), pytest.param(
     "ray_cluster", marks=pytest.mark.skipif(not HAVE_RAY, reason='the Ray launcher: pip install -e ".[ray]"'))])
 def test_tiny_multirun_end_to_end_and_aggregate(tmp_path, launcher):
     sweep_dir = tmp_path / "multirun" / "tiny"
