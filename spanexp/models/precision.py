@@ -4,9 +4,8 @@ On a CPU with AMX-BF16 or AVX512-BF16, bfloat16 autocast makes a SPAN training p
 than float32. On one without them (AVX2 only) oneDNN emulates bfloat16 and the same pass runs
 about 10x slower than the float32 default path, the closed-loop step 6x (benchmarks/train_step.py;
 results/README.md, session 25), so a fixed `bf16-mixed` made such a machine train for more than a
-day. `auto` resolves before
-any cache key is made, so a CPU with the units keeps the key of every training made with
-`bf16-mixed`, and a CPU without them makes (and keys) float32 trainings of its own.
+day. `auto` resolves before any cache key is made, so a CPU with the units keeps the key of every
+training made with `bf16-mixed`, and a CPU without them makes (and keys) float32 trainings of its own.
 """
 from __future__ import annotations
 
