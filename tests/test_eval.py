@@ -131,6 +131,18 @@ def test_place_stage_probe_reads_the_expert_and_a_model(compose_cfg):
     assert same["same_motion"] and green["same_motion"]  # the scene changes the frames, not the expert
     with pytest.raises(ValueError, match="choose from .*'obstacles'"):
         load_situation("foggy")
+    # the sheet-swap probe: one unswapped trial per pair, then one per other place and start step
+    from spanexp.eval.sheet_swap import sheet_swap_table
+
+    rows, read = sheet_swap_table(Path(ckpt), [("A", "A")], ["A", "E"], [0, 50])
+    assert [(r["to"], r["from_step"]) for r in rows] == [("A", None), ("E", 0), ("E", 50)]
+    assert [r["target_vs_place_cm"] for r in rows] == [0.0, 36.0, 36.0]
+    assert all(r["hand_at"] in "ABCDE" and r["rest_at"] in "ABCDE" and isinstance(r["placed"], bool) for r in rows)
+    assert set(read) == {"A"} and all(len(xs) == 5 for xs in read["A"]["x_px"].values())
+    from spanexp.eval.probe import main as probe
+
+    assert probe([str(ckpt), "--sheet-swap", "120"]) == 2  # a step outside the episode, named
+    assert probe([str(ckpt), "--sheet-swap", "0", "--pairs", "AA", "--to", "A"]) == 0
     with pytest.raises(ValueError, match="not trained for pick_place"):
         place_stage_table(Path(stages.train_stage(compose_cfg("run", [*QUICK, "logger=none"]), progress=False)))
 
@@ -255,3 +267,33 @@ def test_attention_stats_say_how_far_each_object_is_from_its_nearest_point():
     near = stats["start_nearest_point_px"]
     assert near["block"] == 0.0 and near["hand"] == 1.0 and near["sheet"] == pytest.approx(np.hypot(19, 20), abs=1e-3)
     assert stats["object_distance_px"] == [0.0, 1.0] and "start_nearest_point_px" not in point_stats(points, objects)
+
+
+def test_shifted_points_move_only_what_the_lstm_reads_and_come_off_again():
+    import torch
+
+    from spanexp.eval.sheet_swap import ShiftedPoints, moving_points, nearest_label
+    from spanexp.models.span import SPAN
+
+    torch.manual_seed(0)
+    net = SPAN(joint_dim=8, k=3, image_size=16).eval()
+    frames = torch.rand(2, 3, 16, 16)
+    with torch.no_grad():
+        plain = net.control_encode(frames)
+        shifter = ShiftedPoints(net, [1], np.array([[0.1, -0.2]]), start=1)
+        net.control_encode = shifter
+        first, second = net.control_encode(frames), net.control_encode(frames)
+        stepped, _ = net.step(frames, torch.zeros(2, 8))  # the closed loop goes through the shift
+    assert torch.equal(first["points"], plain["points"])  # before its start step
+    assert torch.allclose(second["points"][:, 1], plain["points"][:, 1] + torch.tensor([0.1, -0.2]))
+    assert torch.equal(second["points"][:, [0, 2]], plain["points"][:, [0, 2]])
+    assert torch.equal(second["rnn_in"], second["points"].flatten(1))
+    assert torch.allclose(stepped["enc_points"], second["points"])
+    shifter.remove()
+    assert "control_encode" not in vars(net)
+    with torch.no_grad():
+        assert torch.equal(net.control_encode(frames)["points"], plain["points"])
+    seen = np.zeros((5, 3, 2))
+    seen[:, 1, 0] = np.linspace(0.1, 0.6, 5)  # point 1 moves with the sheet, 0 and 2 stay
+    assert moving_points(seen, lambda p: p * 63.0) == [1]
+    assert [nearest_label(y) for y in (-0.2, -0.05, 0.0, 0.1, 0.3)] == ["A", "B", "C", "D", "E"]

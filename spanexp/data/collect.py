@@ -26,7 +26,7 @@ from . import dataset as ds
 from . import episode as ep
 
 MAX_ATTEMPTS = 3
-OPTIONAL_FIELDS = ("perturbation", "table_colours", "block_spread")  # CollectSpec fields that are off when falsy
+OPTIONAL_FIELDS = ("perturbation", "table_colours", "block_spread", "sheet_spread")  # CollectSpec fields that are off when falsy
 
 
 @dataclass(frozen=True)
@@ -41,6 +41,7 @@ class CollectSpec:
     perturbation: Optional[PerturbationConfig] = None  # wobble on the demos' commands (None = clean)
     table_colours: tuple[tuple[float, float, float, float], ...] = ()  # demo i on colour i mod n (() = the situation's)
     block_spread: float = 0.0  # demo i's block start moves along the A..E line by U(-s, s) m (0 = off)
+    sheet_spread: float = 0.0  # pick_place: demo i's sheet moves along the line by its own U(-s, s) m (0 = off)
 
     def trials(self) -> list[Trial]:
         blocks = layout.resolve_all(self.positions)
@@ -59,13 +60,16 @@ class CollectSpec:
         return key
 
     def trial_of(self, index: int, trial: Trial) -> Trial:
-        """Demo `index`'s trial with its block start moved along the line by its own draw, the same
-        for every attempt (a human places the block once and redoes the demo), from a stream of its
-        own so that the task's placement noise and the expert's draws stay as they were."""
-        if not self.block_spread:
-            return trial
-        shift = np.random.default_rng([self.seed, index, 2]).uniform(-self.block_spread, self.block_spread)
-        return replace(trial, block=layout.Slot(trial.block.label, trial.block.offset + float(shift)))
+        """Demo `index`'s trial with its block start (and its sheet) moved along the line by draws of
+        its own, the same for every attempt (a human places the block once and redoes the demo), from
+        streams of their own so that the task's placement noise and the expert's draws stay as they were."""
+        if self.block_spread:
+            shift = np.random.default_rng([self.seed, index, 2]).uniform(-self.block_spread, self.block_spread)
+            trial = replace(trial, block=layout.Slot(trial.block.label, trial.block.offset + float(shift)))
+        if self.sheet_spread and trial.place is not None:
+            shift = np.random.default_rng([self.seed, index, 3]).uniform(-self.sheet_spread, self.sheet_spread)
+            trial = replace(trial, place=layout.Slot(trial.place.label, trial.place.offset + float(shift)))
+        return trial
 
     def situation_of(self, index: int) -> Situation:
         """The scene demo `index` is recorded in: the situation, on table colour index mod n. A pair's
@@ -142,6 +146,8 @@ def record_episode(spec: CollectSpec, index: int, trial: Trial) -> ep.Episode:
     }
     if spec.table_colours:
         meta["table_rgba"] = list(scene.table_rgba)
+    if spec.sheet_spread and trial.place is not None:  # only then, so earlier datasets keep their bytes
+        meta["place_offset"] = trial.place.offset
     extras = {"targets": np.stack(targets), "block_pos": np.stack(block), "hand_pos": np.stack(hand)}
     if spec.task.with_sheet:
         extras["sheet_pos"] = np.array([*env.task.sheet_xy, 0.0], dtype=np.float32)

@@ -37,6 +37,13 @@ attention point's mean shift in x and y (pixels of the 64 x 64 frame) over steps
 point on the block that moves in x reads the block at another place along the A..E line.
 
     python -m spanexp.eval.probe <ckpt> --point-shift 45 --situation background [--pairs AA CC]
+
+`--sheet-swap 0 35 50` asks whether a pick-and-place net aims by its sheet point: from each
+given step on, the points that read the sheet are moved to where the net sees a sheet at
+another place (`--to`, default A C E), and it prints where the hand let go
+(`spanexp/eval/sheet_swap.py`).
+
+    python -m spanexp.eval.probe <ckpt> --sheet-swap 0 35 50 [--pairs CA EC] [--to A C E]
 """
 from __future__ import annotations
 
@@ -302,6 +309,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--pairs", nargs="+", help="block labels (picking, with --handover) or block+place (CE)")
     parser.add_argument("--point-shift", type=int, metavar="STEPS",
                         help="mean shift of each attention point over steps 0..STEPS-1, default scene vs --situation")
+    parser.add_argument("--sheet-swap", type=int, nargs="+", metavar="STEP",
+                        help="pick_place: from these steps on, move the sheet's attention points to another place")
+    parser.add_argument("--to", nargs="+", default=["A", "C", "E"], help="with --sheet-swap: the places the points are moved to")
     parser.add_argument("--situation", default="default", help="a conf/situation name: dark, background, obstacles")
     args = parser.parse_args(argv)
     try:
@@ -319,6 +329,8 @@ def main(argv: list[str] | None = None) -> int:
     default_pairs = ["AA", "AC", "AE", "CA", "CC", "CE", "EA", "EC", "EE"] if place else ["A", "B", "C", "D", "E"]
     if args.point_shift is not None:
         return _print_shift(args, scene, args.pairs or default_pairs)
+    if args.sheet_swap:
+        return _print_swap(args, scene, args.pairs or ["AC", "CA", "CE", "EC"])
     if args.handover:
         if not all(0 <= h < 100 for h in args.handover):
             print(f"error: --handover {args.handover}: steps must lie in [0, 99]")
@@ -368,6 +380,36 @@ def _print_shift(args, scene, pairs) -> int:
                  enumerate(zip(r["default_xy"], r["shift_xy"]))]
         print(f"{r['pair']:>4}  " + "  ".join(cells) + ("" if r["same_motion"] else
                                                            "  (the expert's motion differed between the scenes)"))
+    return 0
+
+
+def _print_swap(args, scene, pairs) -> int:
+    from .sheet_swap import sheet_swap_table
+
+    labels = [p.upper() for p in pairs] + [t.upper() for t in args.to]
+    bad = [p for p in pairs if len(p) != 2] + [q for q in labels if any(c not in "ABCDE" for c in q)]
+    if bad or not all(0 <= s < 100 for s in args.sheet_swap):
+        print(f"error: --sheet-swap {args.sheet_swap} --pairs {pairs} --to {args.to}: steps must lie in [0, 99], "
+              "pairs are block+place labels like CE, --to takes place labels A..E")
+        return 2
+    try:
+        rows, read = sheet_swap_table(args.ckpt, [(p[0].upper(), p[1].upper()) for p in pairs],
+                                      [t.upper() for t in args.to], args.sheet_swap, seed=args.seed, situation=scene)
+    except ValueError as err:
+        print(f"error: {err}")
+        return 2
+    for block, r in read.items():
+        cells = ", ".join(f"p{i} x {xs}" for i, xs in r["x_px"].items()) or "none: no point moves with the sheet"
+        print(f"block {block}: points that read the sheet (their x in px for sheets at A..E): {cells}")
+    head = ["block", "place", "to", "from_step", "placed", "hand_at", "hand_vs_place_cm", "target_vs_place_cm", "rest_at"]
+    print("  ".join(f"{h:>10}" for h in head))
+    for r in rows:
+        cells = ["-" if r[h] is None else int(r[h]) if isinstance(r[h], bool) else r[h] for h in head]
+        print("  ".join(f"{c!s:>10}" for c in cells))
+    swapped = [r for r in rows if r["to"] != r["place"]]
+    followed = sum(r["hand_at"] == r["to"] for r in swapped)
+    print(f"the hand let go at the swapped-to place in {followed}/{len(swapped)} swapped trials "
+          f"(at the real place in {sum(r['hand_at'] == r['place'] for r in swapped)})")
     return 0
 
 

@@ -118,7 +118,8 @@ def collect_spec(cfg: DictConfig) -> CollectSpec:
         raise ConfigError(f"task.demos.per_position={per}: record at least 1 demo per position")
     return CollectSpec(spec, situation(cfg[demo_situation_key(cfg)]), tuple(blocks), tuple(places), per, data_seed(cfg),
                        expert(cfg.expert), perturbation(demos.get("perturbation")),
-                       table_colours(demos.get("table_colours")), block_spread(demos.get("block_spread"), spec))
+                       table_colours(demos.get("table_colours")), block_spread(demos.get("block_spread"), spec),
+                       sheet_spread(demos.get("sheet_spread"), spec))
 
 
 def data_seed(cfg: DictConfig) -> int:
@@ -134,15 +135,29 @@ def block_spread(value: Any, demo_task: TaskSpec) -> float:
     """`task.demos.block_spread` (m, null / absent / 0 = off). Spread and the demos' placement noise
     together stay within half the A..E spacing, so every demo's block starts nearer its taught
     position than any other: the untaught positions stay untaught."""
+    return spread(value, demo_task, "block_spread", "block would start")
+
+
+def sheet_spread(value: Any, demo_task: TaskSpec) -> float:
+    """`task.demos.sheet_spread` (pick_place): each demo's sheet moves along the line by its own
+    draw, within the same room as the block's, so the untaught places stay untaught."""
+    if value and not demo_task.with_sheet:
+        raise ConfigError(f"task.demos.sheet_spread={value}: task {demo_task.name} has no sheet; it applies to pick_place")
+    return spread(value, demo_task, "sheet_spread", "sheet would stand")
+
+
+def spread(value: Any, demo_task: TaskSpec, name: str, what: str) -> float:
+    """`task.demos.<name>` (m, null / absent / 0 = off), within half the A..E spacing with the demos'
+    placement noise, so that no demo's `what` stands nearer an untaught position than its own."""
     if value is None:
         return 0.0
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ConfigError(f"task.demos.block_spread={value!r}: give a distance in metres, or null")
+        raise ConfigError(f"task.demos.{name}={value!r}: give a distance in metres, or null")
     room = layout.SPACING / 2 - demo_task.placement_noise
     if not 0.0 <= value <= room + 1e-12:
-        raise ConfigError(f"task.demos.block_spread={value} must lie in [0, {room:.3f}] m: with the demos' placement "
+        raise ConfigError(f"task.demos.{name}={value} must lie in [0, {room:.3f}] m: with the demos' placement "
                           f"noise ({demo_task.placement_noise} m) it may reach at most half the {layout.SPACING} m spacing, "
-                          f"or a demo's block would start nearer an untaught position than its own")
+                          f"or a demo's {what} nearer an untaught position than its own")
     return float(value)
 
 
