@@ -13,3 +13,5 @@ defaults:
   - _self_
 
 run_dir: null     # null = cached under paths.cache_dir/train, named by a hash of what sets the weights
+init_ckpt: null   # a model.ckpt to start from instead of random weights (fine-tuning on other demos; the same model
+                  # and sizes; its joint bounds are kept); in the training key by its sha256

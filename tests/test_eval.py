@@ -297,3 +297,32 @@ def test_shifted_points_move_only_what_the_lstm_reads_and_come_off_again():
     seen[:, 1, 0] = np.linspace(0.1, 0.6, 5)  # point 1 moves with the sheet, 0 and 2 stay
     assert moving_points(seen, lambda p: p * 63.0) == [1]
     assert [nearest_label(y) for y in (-0.2, -0.05, 0.0, 0.1, 0.3)] == ["A", "B", "C", "D", "E"]
+
+
+def test_init_ckpt_fine_tunes_from_a_checkpoint_keeps_its_scale_and_keys_it(compose_cfg):
+    """init_ckpt: training starts from a checkpoint's weights and joint bounds (fine-tuning), in a
+    training folder of its own; a missing file or another net fails before any work."""
+    import torch
+
+    from spanexp import io
+    from spanexp.models.registry import load_checkpoint
+    from spanexp.pipeline import specs
+
+    base = [*QUICK, "logger=none"]
+    start = Path(stages.train_stage(compose_cfg("run", base), progress=False))
+    other = [*base, "data_seed=7", "model.lr=1e-9"]  # other demos, whose own joint scale differs
+    tuned = Path(stages.train_stage(compose_cfg("run", [*other, f"init_ckpt={start}"]), progress=False))
+    assert tuned.parent != start.parent  # the start is in the key
+    (m0, _), (m1, meta) = load_checkpoint(str(start)), load_checkpoint(str(tuned))
+    assert meta["init_ckpt"]["sha256"] == io.sha256_file(start)
+    from spanexp.data.datamodule import EpisodeDataModule
+
+    own = EpisodeDataModule(str(stages.collect_stage(compose_cfg("run", other), progress=False).root))
+    own.setup("fit")
+    assert torch.equal(m1.joint_bounds, m0.joint_bounds) and not np.allclose(own.bounds, m0.joint_bounds.numpy())
+    for a, b in zip(m0.net.parameters(), m1.net.parameters()):  # a near-zero rate: still the start's weights
+        assert torch.allclose(a, b, atol=1e-6)
+    with pytest.raises(specs.ConfigError, match="no such file"):
+        specs.validate_model(compose_cfg("run", [*base, "init_ckpt=/no/such/model.ckpt"]))
+    with pytest.raises(specs.ConfigError, match="fine-tune with the model it was trained as"):
+        specs.validate_model(compose_cfg("run", [*base, f"init_ckpt={start}", "model.net.hidden=20"]))

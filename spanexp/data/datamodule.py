@@ -155,7 +155,9 @@ class EpisodeDataModule(L.LightningDataModule):
 
     def __init__(self, dataset_dir: str, batch_size: int = 4, val_episodes: int = 0, seed: int = 0,
                  num_workers: int = 0, augmentation: Optional[dict] = None, expect_joint_dim: Optional[int] = None,
-                 expect_task: Optional[str] = None):
+                 expect_task: Optional[str] = None, bounds: Optional[np.ndarray] = None):
+        """`bounds` [2, D] fixes the joint scale (a fine-tuned net keeps its start's); None fits
+        it on the training episodes."""
         super().__init__()
         self.dataset_dir = str(dataset_dir)
         if batch_size < 1:
@@ -163,7 +165,7 @@ class EpisodeDataModule(L.LightningDataModule):
         self.batch_size, self.val_episodes, self.seed, self.num_workers = batch_size, val_episodes, seed, num_workers
         self.augmentation = Augmentation(**(augmentation or {}))
         self.expect_joint_dim, self.expect_task = expect_joint_dim, expect_task
-        self.bounds: Optional[np.ndarray] = None
+        self.bounds: Optional[np.ndarray] = None if bounds is None else np.asarray(bounds, np.float64)
         self._train: Optional[Dataset] = None
         self._val: Optional[Dataset] = None
         self._shuffle: Optional[torch.Generator] = None
@@ -180,7 +182,10 @@ class EpisodeDataModule(L.LightningDataModule):
             raise ValueError(f"dataset {data.root} was recorded for task={data.task}, not {self.expect_task}")
         images, joints = data.arrays()
         train_idx, val_idx = split_episodes(len(data), self.val_episodes, self.seed)
-        self.bounds = fit_bounds(joints[train_idx])
+        if self.bounds is None:
+            self.bounds = fit_bounds(joints[train_idx])
+        elif self.bounds.shape != (2, data.joint_dim):
+            raise ValueError(f"joint bounds of shape {self.bounds.shape} for a dataset of {data.joint_dim} joints")
         norm = normalize(joints, self.bounds).astype(np.float32)
         images_t = torch.from_numpy(images)  # uint8 [N, T, H, W, 3]; converted per batch
         joints_t = torch.from_numpy(norm)

@@ -5,8 +5,10 @@ object, and a bad value fails here, before any work, naming the field and what i
 """
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any, Mapping, Optional
 
+import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
 from ..data.collect import CollectSpec
@@ -203,6 +205,29 @@ def validate_model(cfg: DictConfig) -> None:
             Augmentation(**plain(cfg.augmentation))
     except (ValueError, TypeError) as err:
         raise ConfigError(str(err)) from None
+    init_checkpoint(cfg)
+
+
+def init_checkpoint(cfg: DictConfig) -> Optional[dict[str, Any]]:
+    """`init_ckpt`: a model.ckpt to start training from (fine-tuning on other demos), or None.
+    Checked before any work: the file must be a spanexp checkpoint of the same net (name, sizes)
+    and joints as `cfg.model`. Returns its path, sha256, net weights and joint bounds."""
+    path = cfg.get("init_ckpt")
+    if path is None:
+        return None
+    from .. import io
+    from ..models.registry import load_checkpoint
+
+    path = Path(str(path)).expanduser()
+    if not path.is_file():
+        raise ConfigError(f"init_ckpt={path}: no such file; give a model.ckpt written by spanexp-train, or null")
+    module, meta = load_checkpoint(str(path))
+    want, have = plain(cfg.model), meta.get("model", {})
+    if have.get("name") != want.get("name") or have.get("net") != want.get("net"):
+        raise ConfigError(f"init_ckpt={path} holds a {have.get('name')} net {have.get('net')}, but model is "
+                          f"{want.get('name')} {want.get('net')}: fine-tune with the model it was trained as")
+    return {"path": str(path.resolve()), "sha256": io.sha256_file(path),
+            "net": module.net.state_dict(), "bounds": module.joint_bounds.numpy().astype(np.float64)}
 
 
 def validate_eval(cfg: DictConfig) -> None:

@@ -62,9 +62,12 @@ def train_key(cfg: DictConfig, dataset: ds.Dataset) -> dict:
     augmentation = specs.plain(cfg.augmentation)
     if not augmentation.get("patches"):  # off: the key of trainings made before the option existed
         augmentation.pop("patches", None)
-    return {"format": TRAIN_FORMAT, "dataset": dataset.manifest["key"], "model": model,
-            "data": specs.plain(cfg.data), "augmentation": augmentation, "trainer": trainer,
-            "selection": selection, "seed": cfg.seed}
+    key = {"format": TRAIN_FORMAT, "dataset": dataset.manifest["key"], "model": model,
+           "data": specs.plain(cfg.data), "augmentation": augmentation, "trainer": trainer,
+           "selection": selection, "seed": cfg.seed}
+    if cfg.get("init_ckpt") is not None:  # absent when off: the key of trainings made before the option existed
+        key["init_ckpt_sha256"] = io.sha256_file(Path(str(cfg.init_ckpt)).expanduser())
+    return key
 
 
 def train_dir(cfg: DictConfig, dataset: ds.Dataset) -> Path:

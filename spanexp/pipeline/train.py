@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 from typing import Any, Optional
 
+import numpy as np
 import torch
 from filelock import FileLock
 from omegaconf import DictConfig
@@ -43,11 +44,12 @@ def _atomic_checkpoint_class():
     return AtomicModelCheckpoint
 
 
-def build_datamodule(cfg: DictConfig, dataset: ds.Dataset, seed: Optional[int] = None) -> EpisodeDataModule:
+def build_datamodule(cfg: DictConfig, dataset: ds.Dataset, seed: Optional[int] = None,
+                     bounds: Optional[np.ndarray] = None) -> EpisodeDataModule:
     return EpisodeDataModule(str(dataset.root), batch_size=int(cfg.data.batch_size),
                              val_episodes=int(cfg.data.val_episodes), seed=int(cfg.seed if seed is None else seed),
                              num_workers=int(cfg.data.num_workers), augmentation=specs.plain(cfg.augmentation),
-                             expect_joint_dim=int(cfg.task.joint_dim), expect_task=str(cfg.task.name))
+                             expect_joint_dim=int(cfg.task.joint_dim), expect_task=str(cfg.task.name), bounds=bounds)
 
 
 def choices(cfg: DictConfig) -> dict[str, Any]:
@@ -122,13 +124,18 @@ def _fit(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progres
     ModelCheckpoint = _atomic_checkpoint_class()
     L.seed_everything(seed, workers=True, verbose=False)
     module = build_module(specs.plain(cfg.model))
-    dm = build_datamodule(cfg, dataset, seed)
+    init = specs.init_checkpoint(cfg)
+    dm = build_datamodule(cfg, dataset, seed, bounds=init["bounds"] if init else None)
     dm.setup("fit")
+    if init:  # fine-tuning: the start's weights, and its joint scale, so that they mean what they meant
+        module.net.load_state_dict(init["net"])
     module.set_bounds(dm.bounds)
     module.spanexp_meta = {"model": specs.plain(cfg.model), "task": specs.plain(cfg.task),
                            "dataset": str(dataset.root), "dataset_key": dataset.manifest["key"],
                            "train_key": io.config_hash(key), "choices": choices(cfg),
                            "train_episodes": dm.train_indices}
+    if init:
+        module.spanexp_meta["init_ckpt"] = {"path": init["path"], "sha256": init["sha256"]}
     if rule is not None:
         module.spanexp_meta["draw"] = {"draw": draw, "seed": seed}
     ckpt_dir = run_dir / "checkpoints"
