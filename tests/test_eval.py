@@ -94,6 +94,7 @@ def test_model_job_is_cached_and_trains_once_over_situations(compose_cfg, tmp_pa
     assert [r["offset"] for r in rows] == [-0.09, 0.0, 0.09]
     assert rows[0]["expert@40"] < rows[1]["expert@40"] < rows[2]["expert@40"]
     assert all(np.isfinite(r["model@40"]) and np.isfinite(r["tf@40"]) for r in rows)
+    _check_fine_tuning_from(Path(r1["checkpoint"]), compose_cfg)  # the same training as a fine-tuning's start
 
 
 def test_place_stage_probe_reads_the_expert_and_a_model(compose_cfg):
@@ -299,7 +300,7 @@ def test_shifted_points_move_only_what_the_lstm_reads_and_come_off_again():
     assert [nearest_label(y) for y in (-0.2, -0.05, 0.0, 0.1, 0.3)] == ["A", "B", "C", "D", "E"]
 
 
-def test_init_ckpt_fine_tunes_from_a_checkpoint_keeps_its_scale_and_keys_it(compose_cfg):
+def _check_fine_tuning_from(start: Path, compose_cfg) -> None:
     """init_ckpt: training starts from a checkpoint's weights and joint bounds (fine-tuning), in a
     training folder of its own; a missing file or another net fails before any work."""
     import torch
@@ -309,7 +310,6 @@ def test_init_ckpt_fine_tunes_from_a_checkpoint_keeps_its_scale_and_keys_it(comp
     from spanexp.pipeline import specs
 
     base = [*QUICK, "logger=none"]
-    start = Path(stages.train_stage(compose_cfg("run", base), progress=False))
     other = [*base, "data_seed=7", "model.lr=1e-9"]  # other demos, whose own joint scale differs
     tuned = Path(stages.train_stage(compose_cfg("run", [*other, f"init_ckpt={start}"]), progress=False))
     assert tuned.parent != start.parent  # the start is in the key
