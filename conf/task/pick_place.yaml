@@ -34,8 +34,9 @@ demos:
   placement_noise: 0.02     # block (and sheet) scatter of the demos, m (our choice: a hand-placed block varies; null = placement_noise)
   # no block_spread: block starts spread +-2.5 cm along the line lost the default scene and the obstacles at both
   # development seeds and left the set-down from B as it was (mean of 8 cells 37.3 against 41.0%; results/README.md, session 19)
-  # no sheet_spread (not yet trained with): each demo's sheet moved along the line by its own U(-s, s) m, s <= 0.025.
-  # All three Table III nets aim by their sheet point but snap untaught places B and D to a taught one (results/README.md, session 26)
+  # no sheet_spread (each demo's sheet moved along the line by U(-s, s) m): the Table III nets aim by their sheet point but
+  # snap the untaught places to taught ones; 40 epochs of fine-tuning with s = 0.025 left the row level (38.8 against a control's
+  # 38.0%, untaught places 34 against 25%); not trained in full (results/README.md, session 26)
   # no table_colours: demos on three table colours removed the changed background's point shift but
   # lost level in the default scene (development mean of 8 cells 44.7 against 50.5%; results/README.md, session 12)
   # no wander (perturbation.std): picking's wandering demos (std 0.03) did worse here at 150 and 300 epochs at both development
