@@ -324,5 +324,5 @@ def _check_fine_tuning_from(start: Path, compose_cfg) -> None:
         assert torch.allclose(a, b, atol=1e-6)
     with pytest.raises(specs.ConfigError, match="no such file"):
         specs.validate_model(compose_cfg("run", [*base, "init_ckpt=/no/such/model.ckpt"]))
-    with pytest.raises(specs.ConfigError, match="fine-tune with the model it was trained as"):
+    with pytest.raises(specs.ConfigError, match=r"model.net.hidden: 50 in the checkpoint, 20 here\): fine-tune with"):
         specs.validate_model(compose_cfg("run", [*base, f"init_ckpt={start}", "model.net.hidden=20"]))

@@ -223,9 +223,14 @@ def init_checkpoint(cfg: DictConfig) -> Optional[dict[str, Any]]:
         raise ConfigError(f"init_ckpt={path}: no such file; give a model.ckpt written by spanexp-train, or null")
     module, meta = load_checkpoint(str(path))
     want, have = plain(cfg.model), meta.get("model", {})
-    if have.get("name") != want.get("name") or have.get("net") != want.get("net"):
-        raise ConfigError(f"init_ckpt={path} holds a {have.get('name')} net {have.get('net')}, but model is "
-                          f"{want.get('name')} {want.get('net')}: fine-tune with the model it was trained as")
+    wnet, hnet = want.get("net", {}), have.get("net", {})
+    differ = [f"model.net.{k}: {hnet.get(k)!r} in the checkpoint, {wnet.get(k)!r} here"
+              for k in sorted(set(wnet) | set(hnet)) if wnet.get(k) != hnet.get(k)]
+    if have.get("name") != want.get("name"):
+        differ.insert(0, f"model: {have.get('name')!r} in the checkpoint, {want.get('name')!r} here")
+    if differ:
+        raise ConfigError(f"init_ckpt={path} is another net ({'; '.join(differ)}): fine-tune with the model "
+                          "it was trained as")
     return {"path": str(path.resolve()), "sha256": io.sha256_file(path),
             "net": module.net.state_dict(), "bounds": module.joint_bounds.numpy().astype(np.float64)}
 
