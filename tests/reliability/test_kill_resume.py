@@ -112,14 +112,14 @@ class _Killed(Exception):
 
 
 def test_a_resumed_training_ends_with_the_weights_of_an_uninterrupted_one(compose_cfg, tiny_picking, tmp_path,
-                                                                          monkeypatch):
+                                                                          monkeypatch, capsys):
     """A training stopped after its first epoch and re-run must end bit for bit where one run
     straight through does: the shuffle order and the input noise go on as if never stopped."""
     import lightning as L
     import torch
     from lightning.pytorch.callbacks import Callback
 
-    from spanexp.pipeline import stages
+    from spanexp.pipeline import stages, status
     from spanexp.pipeline.train import train
 
     cfg = compose_cfg("train", ["task.demos.per_position=1", "trainer=smoke", "trainer.max_epochs=3", "selection=off",
@@ -136,17 +136,45 @@ def test_a_resumed_training_ends_with_the_weights_of_an_uninterrupted_one(compos
         def __init__(self, *args, callbacks=(), **kwargs):
             super().__init__(*args, callbacks=[*callbacks, KillAfterFirstEpoch()], **kwargs)
 
+    killed = tmp_path / "runs" / "train" / "span-picking-killed"
     with monkeypatch.context() as m:
         m.setattr(L, "Trainer", Trainer)
         with pytest.raises(_Killed):
-            train(cfg, tiny_picking, tmp_path / "killed", key, progress=False)
-    first = torch.load(tmp_path / "killed" / "checkpoints" / "last.ckpt", map_location="cpu", weights_only=True)
+            train(cfg, tiny_picking, killed, key, progress=False)
+    first = torch.load(killed / "checkpoints" / "last.ckpt", map_location="cpu", weights_only=True)
     first_seconds = first["callbacks"]["FitClock"]["seconds"]
-    resumed = train(cfg, tiny_picking, tmp_path / "killed", key, progress=False)
-    info = json.loads((tmp_path / "killed" / "train.json").read_text())
+    _check_status_of_stopped(compose_cfg, tmp_path, killed, first_seconds, capsys)
+    resumed = train(cfg, tiny_picking, killed, key, progress=False)
+    info = json.loads((killed / "train.json").read_text())
     assert info["resumed"] == [{"draw": 0, "epochs_done": 1}]
     assert info["seconds"] > first_seconds > 0  # the killed segment's fitting is counted too
     assert info["machine"]["threads"] == 1 and isinstance(info["machine"]["isa"], list)  # what else sets the bits
     a, b = (torch.load(p, map_location="cpu", weights_only=False)["state_dict"] for p in (straight, resumed))
     assert a.keys() == b.keys()
     assert all(torch.equal(a[k], b[k]) for k in a), [k for k in a if not torch.equal(a[k], b[k])]
+    done = status.training_status(killed)
+    assert (done.state, done.epochs, done.max_epochs, done.seconds) == ("done", 3, 3, info["seconds"])
+
+
+def _check_status_of_stopped(compose_cfg, root: Path, run_dir: Path, seconds: float, capsys) -> None:
+    """spanexp-status on a training killed after its first epoch: stopped at 1 of 3, with its
+    fitting time; running while a job holds its lock; a broken last.ckpt named, not a crash."""
+    from filelock import FileLock
+
+    from spanexp.cli.status import run
+    from spanexp.pipeline import status
+
+    now = status.training_status(run_dir)
+    assert (now.state, now.epochs, now.max_epochs, now.seed, now.draw) == ("stopped", 1, 3, 0, 0)
+    assert now.seconds == round(seconds, 2) and now.error is None
+    with FileLock(str(run_dir) + ".lock"):
+        assert status.training_status(run_dir).state == "running"
+    broken = run_dir.with_name("span-picking-broken") / "checkpoints"
+    broken.mkdir(parents=True)
+    (broken / "last.ckpt").write_bytes(b"not a checkpoint")
+    capsys.readouterr()
+    rows = run(compose_cfg("status", [f"paths.root={root}"]))
+    out = capsys.readouterr().out
+    assert {r.name: r.state for r in rows} == {"span-picking-killed": "stopped", "span-picking-broken": "stopped"}
+    assert "span-picking-killed  stopped  1/3" in out and "unreadable: " in out and "resumes from its last" in out
+    shutil.rmtree(broken.parent)
