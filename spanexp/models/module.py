@@ -75,7 +75,9 @@ class SequenceModule(L.LightningModule):
             checkpoint["spanexp_ema"] = {"updates": self._ema_updates, "weights": [t.clone() for t in self._ema]}
 
     def on_load_checkpoint(self, checkpoint: dict) -> None:
-        self.spanexp_meta = dict(checkpoint.get("spanexp", {}))
+        # A resume keeps what the resuming run says of itself (a moved dataset, fields added since)
+        # over what the killed segment saved; a module loaded for evaluation has nothing of its own.
+        self.spanexp_meta = {**checkpoint.get("spanexp", {}), **self.spanexp_meta}
         ema = checkpoint.get("spanexp_ema")
         if ema is not None and self.ema_decay > 0:
             self._ema = [t.clone() for t in ema["weights"]]

@@ -144,7 +144,11 @@ def test_a_resumed_training_ends_with_the_weights_of_an_uninterrupted_one(compos
     first = torch.load(killed / "checkpoints" / "last.ckpt", map_location="cpu", weights_only=True)
     first_seconds = first["callbacks"]["FitClock"]["seconds"]
     _check_status_of_stopped(compose_cfg, tmp_path, killed, first_seconds, capsys)
+    older = torch.load(killed / "checkpoints" / "last.ckpt", map_location="cpu", weights_only=False)
+    del older["spanexp"]["max_epochs"]  # as a segment saved before the field existed
+    torch.save(older, killed / "checkpoints" / "last.ckpt")
     resumed = train(cfg, tiny_picking, killed, key, progress=False)
+    assert torch.load(resumed, map_location="cpu", weights_only=False)["spanexp"]["max_epochs"] == 3
     info = json.loads((killed / "train.json").read_text())
     assert info["resumed"] == [{"draw": 0, "epochs_done": 1}]
     assert info["seconds"] > first_seconds > 0  # the killed segment's fitting is counted too
