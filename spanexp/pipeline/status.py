@@ -15,13 +15,11 @@ from .. import io
 from . import redraw
 from .train import FINAL
 
-STATES = ("done", "running", "stopped", "started")
-
 
 @dataclass
 class TrainingStatus:
     name: str
-    state: str                        # one of STATES; `started`: no epoch saved yet
+    state: str                        # done | running | stopped | started (no epoch saved yet)
     epochs: Optional[int] = None      # epochs done (of the draw now being trained)
     max_epochs: Optional[int] = None  # None where the checkpoint predates the field
     seed: Optional[int] = None
@@ -55,7 +53,7 @@ def _best_from(history: list[dict[str, Any]]) -> Optional[tuple[float, int]]:
 
 def _finished(run_dir: Path, status: TrainingStatus) -> TrainingStatus:
     info = io.read_json(run_dir / "train.json")
-    status.state, status.epochs = "done", info.get("epochs")
+    status.epochs = info.get("epochs")
     status.seed = info.get("key", {}).get("seed")
     status.max_epochs = info.get("key", {}).get("trainer", {}).get("max_epochs")
     status.seconds = info.get("seconds")
@@ -89,6 +87,7 @@ def training_status(run_dir: Path) -> TrainingStatus:
     last = run_dir / "checkpoints" / "last.ckpt"
     try:
         if (run_dir / FINAL).is_file() and (run_dir / "train.json").is_file():
+            status.state = "done"
             return _finished(run_dir, status)
         if last.is_file():
             status.state = "stopped"
@@ -127,4 +126,3 @@ def format_table(rows: list[TrainingStatus]) -> str:
     out = ["  ".join(str(c).ljust(w) for c, w in zip(head, widths)).rstrip()]
     out += ["  ".join(str(c).ljust(w) for c, w in zip(cells, widths + [0])).rstrip() for cells in lines]
     return "\n".join(out)
-
