@@ -83,7 +83,6 @@ def training_status(run_dir: Path) -> TrainingStatus:
     """The state of one training folder (`runs/train/<model>-<task>-<key>`)."""
     run_dir = Path(run_dir)
     status = TrainingStatus(run_dir.name, "started", rejected=len(redraw.rejected(run_dir)))
-    running = is_locked(run_dir)
     last = run_dir / "checkpoints" / "last.ckpt"
     try:
         if (run_dir / FINAL).is_file() and (run_dir / "train.json").is_file():
@@ -94,7 +93,7 @@ def training_status(run_dir: Path) -> TrainingStatus:
             _partial(last, status)
     except Exception as err:  # a half-written or foreign file: say so, and go on with the others
         status.error = f"{type(err).__name__}: {err}"
-    if running:
+    if status.state != "done" and is_locked(run_dir):  # a finished one's lock is only taken to reuse it
         status.state = "running"
     return status
 
