@@ -8,13 +8,43 @@ sessions 22-23).
 """
 from __future__ import annotations
 
+import os
 import random
 import time
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 import torch
-from lightning.pytorch.callbacks import Callback
+from lightning.pytorch.callbacks import Callback, Checkpoint
+
+
+LAST = "last.ckpt"
+
+
+def save_checkpoint(trainer, path: Path) -> None:
+    """Write beside `path`, then rename: a kill mid-write leaves the previous file whole."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
+    trainer.save_checkpoint(tmp)
+    os.replace(tmp, path)
+
+
+class LastEveryEpoch(Checkpoint):
+    """Writes `last.ckpt` at the end of every training epoch, atomically.
+
+    Lightning's own `save_last` writes it only in a step where it also saved a top-k checkpoint:
+    when the monitored loss improved, or at a validation. Late in a training that can be dozens of
+    epochs apart, all lost to a kill (results/README.md, session 28). As a `Checkpoint`, Lightning
+    runs it after the other callbacks, so the epoch's closed-loop selection is in the file."""
+
+    def __init__(self, dirpath: Path) -> None:
+        self.path = Path(dirpath) / LAST
+
+    def on_train_epoch_end(self, trainer, pl_module) -> None:
+        if trainer.fast_dev_run or trainer.sanity_checking:
+            return
+        save_checkpoint(trainer, self.path)
 
 
 class RandomState(Callback):

@@ -7,7 +7,6 @@ seeds) and keeps the best checkpoint by success, ties broken by lower training l
 """
 from __future__ import annotations
 
-import os
 import sys
 import time
 from pathlib import Path
@@ -21,15 +20,10 @@ from ..sim import layout
 from ..sim.situation import Situation
 from ..sim.tasks import TaskSpec, Trial
 from .redraw import RedrawRule
+from .resume import save_checkpoint
 
 SELECTED = "selected.ckpt"
 SELECTED_RAW = "selected_raw.ckpt"  # with model.ema_decay > 0: the best checkpoint of the raw (not averaged) weights
-
-
-def _save(trainer, path: Path) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    trainer.save_checkpoint(tmp)
-    os.replace(tmp, path)
 
 
 class ClosedLoopSelection(Callback):
@@ -75,7 +69,7 @@ class ClosedLoopSelection(Callback):
             score = (success, -loss)
             if self.best is None or score > self.best:
                 self.best = score
-                _save(trainer, self.path)
+                save_checkpoint(trainer, self.path)
                 self.history[-1]["selected"] = True
         self.seconds += time.perf_counter() - start
         if self.redraw is not None and epoch == self.redraw.epoch:
@@ -109,7 +103,7 @@ class ClosedLoopSelection(Callback):
         score = (success, -loss)
         if self.best_raw is None or score > self.best_raw:
             self.best_raw = score
-            _save(trainer, self.path.with_name(SELECTED_RAW))
+            save_checkpoint(trainer, self.path.with_name(SELECTED_RAW))
         return success, points
 
     def rollouts(self, pl_module) -> tuple[float, dict[str, float]]:

@@ -119,7 +119,7 @@ def _fit(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progres
     returned include the earlier segments' fitting up to their last checkpoint (FitClock)."""
     import lightning as L
 
-    from .resume import FitClock, RandomState
+    from .resume import LAST, FitClock, LastEveryEpoch, RandomState
 
     ModelCheckpoint = _atomic_checkpoint_class()
     L.seed_everything(seed, workers=True, verbose=False)
@@ -142,11 +142,10 @@ def _fit(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progres
     monitor = "val/loss" if dm.val_indices else "train/loss"
     # Without validation data the checkpoint must be taken at the end of each training epoch
     # (Lightning would otherwise wait for a validation loop that never runs).
-    best = ModelCheckpoint(dirpath=ckpt_dir, filename="best", monitor=monitor, mode="min", save_last=True,
-                           save_top_k=1, enable_version_counter=False,
-                           save_on_train_epoch_end=not dm.val_indices)
+    best = ModelCheckpoint(dirpath=ckpt_dir, filename="best", monitor=monitor, mode="min", save_top_k=1,
+                           enable_version_counter=False, save_on_train_epoch_end=not dm.val_indices)
     clock = FitClock()
-    callbacks = [best, RandomState(), clock]
+    callbacks = [best, LastEveryEpoch(ckpt_dir), RandomState(), clock]
     selection = _selection(cfg, run_dir, rule, last_draw)
     if selection is not None:
         callbacks.append(selection)
@@ -161,7 +160,7 @@ def _fit(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progres
         enable_progress_bar=bool(tc.enable_progress_bar) and progress, deterministic=bool(tc.deterministic),
         callbacks=callbacks, enable_model_summary=False, num_sanity_val_steps=0,
     )
-    last = ckpt_dir / "last.ckpt"
+    last = ckpt_dir / LAST
     resume = str(last) if last.is_file() else None
     if resume:
         done = int(torch.load(last, map_location="cpu", weights_only=False).get("epoch", -1)) + 1

@@ -182,3 +182,34 @@ def _check_status_of_stopped(compose_cfg, root: Path, run_dir: Path, seconds: fl
     assert {r.name: r.state for r in rows} == {"span-picking-killed": "stopped", "span-picking-broken": "stopped"}
     assert "span-picking-killed  stopped  1/3" in out and "unreadable: " in out and "resumes from its last" in out
     shutil.rmtree(broken.parent)
+
+
+def test_last_checkpoint_is_written_at_every_epoch_end(compose_cfg, tiny_picking, tmp_path, monkeypatch):
+    """With held-out episodes (a validation every 10 epochs) and a loss that need not improve,
+    Lightning's `save_last` would leave no last.ckpt, or an old one, for a kill to resume from."""
+    import lightning as L
+    import torch
+    from lightning.pytorch.callbacks import Callback
+
+    from spanexp.pipeline import stages
+    from spanexp.pipeline.train import train
+
+    cfg = compose_cfg("train", ["task.demos.per_position=1", "trainer=smoke", "trainer.max_epochs=3", "selection=off",
+                                "logger=none", "data.batch_size=2", "data.val_episodes=1"])
+    run_dir = tmp_path / "run"
+    saved: list[int] = []
+
+    class ReadLast(Callback):
+        def on_train_epoch_start(self, trainer, module):
+            if trainer.current_epoch:
+                last = torch.load(run_dir / "checkpoints" / "last.ckpt", map_location="cpu", weights_only=True)
+                saved.append(last["epoch"])
+
+    class Trainer(L.Trainer):
+        def __init__(self, *args, callbacks=(), **kwargs):
+            super().__init__(*args, callbacks=[*callbacks, ReadLast()], **kwargs)
+
+    monkeypatch.setattr(L, "Trainer", Trainer)
+    train(cfg, tiny_picking, run_dir, stages.train_key(cfg, tiny_picking), progress=False)
+    assert saved == [0, 1]
+    assert not list(run_dir.rglob("*.tmp"))
