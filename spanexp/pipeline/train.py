@@ -100,7 +100,8 @@ def train(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progre
         figures = training_figures(load_checkpoint(str(final))[0], dataset, run_dir)
         info = {"figures": figures, "sha256": io.sha256_file(final),
                 "command": f"spanexp-train {' '.join(provenance.overrides())}",
-                "key": key, "seconds": round(seconds, 2), "resumed": resumed, "metrics": metrics,
+                "key": key, "seconds": round(seconds, 2), "resumed": resumed,
+                "segments": module.spanexp_meta["segments"], "metrics": metrics,
                 "machine": {**provenance.machine(), "threads": torch.get_num_threads()},
                 "epochs": trainer.current_epoch,
                 "checkpoint": str(final), "chosen": chosen,
@@ -162,10 +163,13 @@ def _fit(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progres
     )
     last = ckpt_dir / LAST
     resume = str(last) if last.is_file() else None
+    done, earlier = 0, []
     if resume:
-        done = int(torch.load(last, map_location="cpu", weights_only=False).get("epoch", -1)) + 1
+        saved = torch.load(last, map_location="cpu", weights_only=False)
+        done, earlier = int(saved.get("epoch", -1)) + 1, list(saved.get("spanexp", {}).get("segments", []))
         resumed.append({"draw": draw, "epochs_done": done})
         print(f"[spanexp] resuming training from {last} ({done} epochs done)", file=sys.stderr)
+    module.spanexp_meta["segments"] = [*earlier, _segment(draw, done)]
     try:
         trainer.fit(module, datamodule=dm, ckpt_path=resume)
     finally:
@@ -185,6 +189,13 @@ def _verify(final: Path, run_dir: Path) -> dict:
         raise io.CorruptArtefact(f"{final}: checksum differs from {info_path} (altered or truncated). Rebuild it: "
                                  f"rm -r {run_dir} and re-run {info.get('command', 'spanexp-train')}")
     return info
+
+
+def _segment(draw: int, from_epoch: int) -> dict[str, Any]:
+    """Where one process's part of a training ran: a resume at another thread count, CPU or commit
+    trains other bits than one run straight through, so each part is kept in the checkpoint."""
+    return {"draw": draw, "from_epoch": from_epoch, "threads": torch.get_num_threads(),
+            "cpu": provenance.machine()["cpu"], "commit": provenance.git_commit()["commit"]}
 
 
 def _note_other_machine(cfg: DictConfig, info: dict, run_dir: Path) -> None:

@@ -153,6 +153,7 @@ def test_a_resumed_training_ends_with_the_weights_of_an_uninterrupted_one(compos
     assert info["resumed"] == [{"draw": 0, "epochs_done": 1}]
     assert info["seconds"] > first_seconds > 0  # the killed segment's fitting is counted too
     assert info["machine"]["threads"] == 1 and isinstance(info["machine"]["isa"], list)  # what else sets the bits
+    assert [(s["draw"], s["from_epoch"], s["threads"]) for s in info["segments"]] == [(0, 0, 1), (0, 1, 1)]
     a, b = (torch.load(p, map_location="cpu", weights_only=False)["state_dict"] for p in (straight, resumed))
     assert a.keys() == b.keys()
     assert all(torch.equal(a[k], b[k]) for k in a), [k for k in a if not torch.equal(a[k], b[k])]
