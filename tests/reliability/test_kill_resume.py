@@ -111,11 +111,21 @@ class _Killed(Exception):
     pass
 
 
+def _add_callback(monkeypatch, callback) -> None:
+    """Every Lightning Trainer built while the patch holds gets `callback` after its own."""
+    import lightning as L
+
+    class Trainer(L.Trainer):
+        def __init__(self, *args, callbacks=(), **kwargs):
+            super().__init__(*args, callbacks=[*callbacks, callback], **kwargs)
+
+    monkeypatch.setattr(L, "Trainer", Trainer)
+
+
 def test_a_resumed_training_ends_with_the_weights_of_an_uninterrupted_one(compose_cfg, tiny_picking, tmp_path,
                                                                           monkeypatch, capsys):
     """A training stopped after its first epoch and re-run must end bit for bit where one run
     straight through does: the shuffle order and the input noise go on as if never stopped."""
-    import lightning as L
     import torch
     from lightning.pytorch.callbacks import Callback
 
@@ -132,13 +142,9 @@ def test_a_resumed_training_ends_with_the_weights_of_an_uninterrupted_one(compos
             if trainer.current_epoch == 1:
                 raise _Killed  # last.ckpt holds epoch 0, as a kill during epoch 1 would leave it
 
-    class Trainer(L.Trainer):
-        def __init__(self, *args, callbacks=(), **kwargs):
-            super().__init__(*args, callbacks=[*callbacks, KillAfterFirstEpoch()], **kwargs)
-
     killed = tmp_path / "runs" / "train" / "span-picking-killed"
     with monkeypatch.context() as m:
-        m.setattr(L, "Trainer", Trainer)
+        _add_callback(m, KillAfterFirstEpoch())
         with pytest.raises(_Killed):
             train(cfg, tiny_picking, killed, key, progress=False)
     first = torch.load(killed / "checkpoints" / "last.ckpt", map_location="cpu", weights_only=True)
@@ -188,7 +194,6 @@ def _check_status_of_stopped(compose_cfg, root: Path, run_dir: Path, seconds: fl
 def test_last_checkpoint_is_written_at_every_epoch_end(compose_cfg, tiny_picking, tmp_path, monkeypatch):
     """With held-out episodes (a validation every 10 epochs) and a loss that need not improve,
     Lightning's `save_last` would leave no last.ckpt, or an old one, for a kill to resume from."""
-    import lightning as L
     import torch
     from lightning.pytorch.callbacks import Callback
 
@@ -206,11 +211,7 @@ def test_last_checkpoint_is_written_at_every_epoch_end(compose_cfg, tiny_picking
                 last = torch.load(run_dir / "checkpoints" / "last.ckpt", map_location="cpu", weights_only=True)
                 saved.append(last["epoch"])
 
-    class Trainer(L.Trainer):
-        def __init__(self, *args, callbacks=(), **kwargs):
-            super().__init__(*args, callbacks=[*callbacks, ReadLast()], **kwargs)
-
-    monkeypatch.setattr(L, "Trainer", Trainer)
+    _add_callback(monkeypatch, ReadLast())
     train(cfg, tiny_picking, run_dir, stages.train_key(cfg, tiny_picking), progress=False)
     assert saved == [0, 1]
     assert not list(run_dir.rglob("*.tmp"))
