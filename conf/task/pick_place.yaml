@@ -36,7 +36,8 @@ demos:
   # development seeds and left the set-down from B as it was (mean of 8 cells 37.3 against 41.0%; results/README.md, session 19)
   # no sheet_spread (each demo's sheet moved along the line by U(-s, s) m): the Table III nets aim by their sheet point but
   # snap the untaught places to taught ones; 40 epochs of fine-tuning with s = 0.025 left the row level (38.8 against a control's
-  # 38.0%, untaught places 34 against 25%); not trained in full (results/README.md, session 26)
+  # 38.0%, untaught places 34 against 25%; session 26). In full at development seed 0 the four scenes' mean rose from 34.0 to
+  # 48.5% (session 28); it waits for seed 2's full training (session 26's rule: both seeds, 8-cell mean +8)
   # no table_colours: demos on three table colours removed the changed background's point shift but
   # lost level in the default scene (development mean of 8 cells 44.7 against 50.5%; results/README.md, session 12)
   # no wander (perturbation.std): picking's wandering demos (std 0.03) did worse here at 150 and 300 epochs at both development
