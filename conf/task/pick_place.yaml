@@ -34,10 +34,11 @@ demos:
   placement_noise: 0.02     # block (and sheet) scatter of the demos, m (our choice: a hand-placed block varies; null = placement_noise)
   # no block_spread: block starts spread +-2.5 cm along the line lost the default scene and the obstacles at both
   # development seeds and left the set-down from B as it was (mean of 8 cells 37.3 against 41.0%; results/README.md, session 19)
-  # no sheet_spread (each demo's sheet moved along the line by U(-s, s) m): the Table III nets aim by their sheet point but
-  # snap the untaught places to taught ones; 40 epochs of fine-tuning with s = 0.025 left the row level (38.8 against a control's
-  # 38.0%, untaught places 34 against 25%; session 26). In full at development seed 0 the four scenes' mean rose from 34.0 to
-  # 48.5% (session 28); it waits for seed 2's full training (session 26's rule: both seeds, 8-cell mean +8)
+  sheet_spread: 0.025       # each demo's sheet moved along the line by U(-s, s) m (our choice; the demos still place at the
+                          # taught A, C, E). Without it the nets aimed by their sheet point but snapped the untaught places to
+                          # taught ones. Full 300-epoch trainings at both development seeds: the four scenes' mean 34.0 -> 48.5%
+                          # (seed 0) and 32.7 -> 48.9% (seed 2), 8-cell mean 33.4 -> 48.7% (session 26's rule asked +8 and
+                          # neither seed falling); the obstacles fell at seed 0 (22.0 -> 19.2%; results/README.md, sessions 28-29)
   # no table_colours: demos on three table colours removed the changed background's point shift but
   # lost level in the default scene (development mean of 8 cells 44.7 against 50.5%; results/README.md, session 12)
   # no wander (perturbation.std): picking's wandering demos (std 0.03) did worse here at 150 and 300 epochs at both development
