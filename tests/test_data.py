@@ -235,16 +235,18 @@ def test_block_spread_moves_only_the_block_along_the_line_and_leaves_the_old_key
 
 
 def test_sheet_spread_moves_only_the_sheet_along_the_line_and_leaves_the_old_key_alone(compose_cfg):
-    """task.demos.sheet_spread (pick_place): each demo's sheet stands up to s m along the line from its
-    taught place, by a draw of its own; the block, the key without it and the limit are as for the block."""
+    """task.demos.sheet_spread (pick_place, 0.025 by default since session 29): each demo's sheet stands up
+    to s m along the line from its taught place, by a draw of its own; the block, the key without it and the
+    limit are as for the block."""
     from spanexp.data.collect import record_episode
     from spanexp.pipeline import specs
 
     base = ["task=pick_place", "task.demos.positions=[C]", "task.demos.places=[A]", "task.demos.per_position=2",
             "task.demos.perturbation=null"]
-    plain_spec = specs.collect_spec(compose_cfg("collect", base))
-    spec = specs.collect_spec(compose_cfg("collect", [*base, "+task.demos.sheet_spread=0.025"]))
+    plain_spec = specs.collect_spec(compose_cfg("collect", [*base, "task.demos.sheet_spread=0"]))
+    spec = specs.collect_spec(compose_cfg("collect", base))    # conf/task/pick_place.yaml: demos.sheet_spread
     assert "sheet_spread" not in plain_spec.key() and spec.key()["sheet_spread"] == 0.025
+    assert plain_spec.key() == specs.collect_spec(compose_cfg("collect", [*base, "task.demos.sheet_spread=null"])).key()
     trial = spec.trials()[0]
     plain, spread = record_episode(plain_spec, 0, trial), record_episode(spec, 0, trial)
     shift = spread.meta["place_offset"] - trial.place.offset
@@ -253,7 +255,7 @@ def test_sheet_spread_moves_only_the_sheet_along_the_line_and_leaves_the_old_key
     np.testing.assert_allclose(spread.extras["block_pos"][0], plain.extras["block_pos"][0])  # the block as it was
     assert record_episode(spec, 1, trial).meta["place_offset"] != spread.meta["place_offset"]
     with pytest.raises(specs.ConfigError, match=r"sheet_spread=0.03 must lie in \[0, 0.025\] m"):
-        specs.collect_spec(compose_cfg("collect", [*base, "+task.demos.sheet_spread=0.03"]))
+        specs.collect_spec(compose_cfg("collect", [*base, "task.demos.sheet_spread=0.03"]))
     with pytest.raises(specs.ConfigError, match="task picking has no sheet"):
         specs.collect_spec(compose_cfg("collect", ["task=picking", "+task.demos.sheet_spread=0.01"]))
 

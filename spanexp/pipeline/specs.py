@@ -159,7 +159,8 @@ def spread(value: Any, demo_task: TaskSpec, name: str, what: str) -> float:
     if not 0.0 <= value <= room + 1e-12:
         raise ConfigError(f"task.demos.{name}={value} must lie in [0, {room:.3f}] m: with the demos' placement "
                           f"noise ({demo_task.placement_noise} m) it may reach at most half the {layout.SPACING} m spacing, "
-                          f"or a demo's {what} nearer an untaught position than its own")
+                          f"or a demo's {what} nearer an untaught position than its own; lower task.demos.{name} "
+                          f"(null turns it off)")
     return float(value)
 
 
