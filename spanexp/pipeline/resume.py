@@ -26,7 +26,7 @@ def save_checkpoint(trainer, path: Path) -> None:
     """Write beside `path`, then rename: a kill mid-write leaves the previous file whole."""
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.tmp")
-    trainer.save_checkpoint(tmp)
+    trainer.save_checkpoint(tmp, weights_only=False)  # the full state; left unset, Lightning logs a line per save
     os.replace(tmp, path)
 
 

@@ -92,7 +92,7 @@ def train(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progre
                 chosen = f"selected (closed-loop success {selection.best[0]:.2f})"
             else:
                 with module.averaged():
-                    trainer.save_checkpoint(tmp)
+                    trainer.save_checkpoint(tmp, weights_only=False)
         metrics = {k: float(v) for k, v in trainer.callback_metrics.items()}
         from ..models.registry import load_checkpoint
         from .figures import training_figures
