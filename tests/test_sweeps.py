@@ -266,19 +266,23 @@ def test_committed_results_point_at_committed_checkpoints():
                                         ("table3", "situation=default")])
 def test_sweeps_still_reach_their_committed_checkpoints(sweep, job, tmp_path, monkeypatch):
     """A recipe change that alters a table's training key must come with a re-run: the committed
-    results/ name the checkpoint a sweep job would train, and `spanexp-eval` replays it. They were
-    trained where precision `auto` is bf16 (a CPU with AMX-BF16), so the test runs as if there."""
+    results/ name the checkpoint a sweep job would train, and `spanexp-eval` replays it. Precision
+    `auto` keys bf16 on a CPU with bfloat16 units and float32 elsewhere, so the test runs as if on
+    the kind of CPU the committed training was made on (Table I's: AMX-BF16; Table III's since
+    session 29: AVX2 only)."""
     from types import SimpleNamespace
 
     from spanexp import io
     from spanexp.models import precision
     from spanexp.pipeline import specs, stages
 
-    monkeypatch.setattr(precision, "cpu_info", lambda: ("a CPU with AMX-BF16", frozenset({"amx_bf16"})))
-
     result = json.loads((ROOT / "results" / sweep / "jobs" / job / "result.json").read_text())
     ckpt = (ROOT / "results" / sweep / "jobs" / job / result["archived"]["checkpoint"]).resolve()
     committed = json.loads((ckpt.parent / "train.json").read_text())["key"]
+    made_in = committed["trainer"]["precision"]
+    assert made_in in ("bf16-mixed", "32-true"), made_in
+    flags = frozenset({"amx_bf16"}) if made_in == "bf16-mixed" else frozenset({"avx2"})
+    monkeypatch.setattr(precision, "cpu_info", lambda: (f"a CPU with {sorted(flags)[0]}", flags))
     cfg = compose_sweep(sweep, tmp_path, (job,))
     assert io.config_hash(specs.collect_spec(cfg).key()) == committed["dataset"]  # the same demos
     assert stages.train_key(cfg, SimpleNamespace(manifest={"key": committed["dataset"]})) == committed
