@@ -5,7 +5,7 @@
 # Time on 2 cores: the training dominates. With bfloat16 units (AMX-BF16): ~42 min alone at 2 threads
 # (seed=2 in session 8: 42 min 14 s, the training 38 min 58 s), ~75 min at 1 thread beside another sweep
 # (make paper). On an AVX2-only CPU it trains in float32: 2.6 h (seed=2) to 3.9 h (seed=0) of fitting at
-# 1-2 threads (session 29's trainings), and the 4 x 250 trials took 13-17 min beside another training.
+# 1-2 threads (the trainings of sessions 26-28), and the 4 x 250 trials took 13-17 min beside a training (session 29).
 # A draw whose attention points miss the sheet at epoch 20 starts over (selection.redraw): ~5 min per
 # rejected draw with bf16, ~25 min in float32; seed=2 rejected five (sessions 16 and 27).
 defaults:
