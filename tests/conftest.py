@@ -30,6 +30,16 @@ def compose_cfg(tmp_path):
     return _compose
 
 
+@pytest.fixture
+def cpu(monkeypatch):
+    """Pretend to run on a CPU with the given flags (precision `auto` reads them)."""
+    from spanexp.models import precision
+
+    def _set(flags):
+        monkeypatch.setattr(precision, "cpu_info", lambda: ("test CPU", frozenset(flags)))
+    return _set
+
+
 @pytest.fixture(scope="session")
 def tiny_picking(tmp_path_factory):
     """3 real picking demos (one per taught position), collected once per test session."""

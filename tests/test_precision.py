@@ -13,14 +13,6 @@ AMX = frozenset({"avx2", "avx512f", "amx_bf16", "amx_tile"})
 AVX2 = frozenset({"avx2", "fma"})
 
 
-@pytest.fixture
-def cpu(monkeypatch):
-    """Pretend to run on a CPU with the given flags."""
-    def _set(flags):
-        monkeypatch.setattr(precision, "cpu_info", lambda: ("test CPU", flags))
-    return _set
-
-
 def test_auto_picks_bfloat16_only_with_bfloat16_units():
     assert precision.train_precision("auto", AMX) == "bf16-mixed"
     assert precision.train_precision("auto", {"avx512_bf16"}) == "bf16-mixed"

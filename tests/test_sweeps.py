@@ -264,7 +264,7 @@ def test_committed_results_point_at_committed_checkpoints():
 
 @pytest.mark.parametrize("sweep, job", [("table1", "model=span"), ("table1", "model=softmax_lstm"),
                                         ("table3", "situation=default")])
-def test_sweeps_still_reach_their_committed_checkpoints(sweep, job, tmp_path, monkeypatch):
+def test_sweeps_still_reach_their_committed_checkpoints(sweep, job, tmp_path, cpu):
     """A recipe change that alters a table's training key must come with a re-run: the committed
     results/ name the checkpoint a sweep job would train, and `spanexp-eval` replays it. Precision
     `auto` keys bf16 on a CPU with bfloat16 units and float32 elsewhere, so the test runs as if on
@@ -273,7 +273,6 @@ def test_sweeps_still_reach_their_committed_checkpoints(sweep, job, tmp_path, mo
     from types import SimpleNamespace
 
     from spanexp import io
-    from spanexp.models import precision
     from spanexp.pipeline import specs, stages
 
     result = json.loads((ROOT / "results" / sweep / "jobs" / job / "result.json").read_text())
@@ -281,8 +280,7 @@ def test_sweeps_still_reach_their_committed_checkpoints(sweep, job, tmp_path, mo
     committed = json.loads((ckpt.parent / "train.json").read_text())["key"]
     made_in = committed["trainer"]["precision"]
     assert made_in in ("bf16-mixed", "32-true"), made_in
-    flags = frozenset({"amx_bf16"}) if made_in == "bf16-mixed" else frozenset({"avx2"})
-    monkeypatch.setattr(precision, "cpu_info", lambda: (f"a CPU with {sorted(flags)[0]}", flags))
+    cpu({"amx_bf16"} if made_in == "bf16-mixed" else {"avx2"})
     cfg = compose_sweep(sweep, tmp_path, (job,))
     assert io.config_hash(specs.collect_spec(cfg).key()) == committed["dataset"]  # the same demos
     assert stages.train_key(cfg, SimpleNamespace(manifest={"key": committed["dataset"]})) == committed
