@@ -44,6 +44,8 @@ def test_pick_place_categories(compose_cfg):
     assert {"taught_to_taught", "taught_to_untaught", "untaught_to_taught", "untaught_to_untaught"} <= set(rates)
     assert rates["all"] == 1.0
     assert result["outcomes"] == {"success": 4} and all(t["sheet_offset_m"] < 0.035 for t in result["trials"])
+    grips = np.array([t["grip_dxy_m"] for t in result["trials"]])  # the evaluation's expert grips the block's centre
+    assert grips.shape == (4, 2) and np.abs(grips).max() < 0.005, grips
 
 
 def test_trial_outcome_says_where_a_pick_and_place_failed():
@@ -63,6 +65,11 @@ def test_trial_outcome_says_where_a_pick_and_place_failed():
     assert classify(path((rest, 0.5, 0.0), (up, 0.6, 0.1), (rest, 0.6, 0.1)), True, sheet)["outcome"] == "success"
     assert classify(path((rest, 0.5, 0.0), (up, 0.5, 0.0), (rest, 0.5, 0.0)), False)["outcome"] == "dropped"
     assert classify(path((rest, 0.5, 0.0), (rest, 0.5, 0.0)), False)["lift_step"] is None
+    block = path((rest, 0.5, 0.0), (rest, 0.5, 0.0), (up, 0.5, 0.01), (rest, 0.6, 0.1))
+    hand = np.array([[0.5, 0.1, 0.3], [0.5, 0.04, 0.03], [0.5, 0.05, 0.12], [0.6, 0.2, 0.04]])
+    gripped = classify(block, False, sheet, hand)  # held 4 cm towards E of its centre at the lift (step 2)
+    assert gripped["grip_dxy_m"] == pytest.approx([0.0, 0.04]) and gripped["lift_step"] == 2
+    assert "grip_dxy_m" not in classify(block, False, sheet) and "grip_dxy_m" not in classify(block[:2], False, sheet, hand[:2])
 
 
 def test_model_job_is_cached_and_trains_once_over_situations(compose_cfg, tmp_path):

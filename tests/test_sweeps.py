@@ -226,7 +226,13 @@ def test_placement_table_says_where_the_block_was_set_down(tmp_path):
     assert t.loc[("B", "C"), "lifted_%"] == 50.0 and t.loc[("B", "C"), "along_cm"] == pytest.approx(-5.0)
     assert set(t.situation) == {"dark"} and set(t.seed) == {3}
     written = agg.write_tables(df, tmp_path / "tables", ["placement"])
-    assert "along_cm" in written["placement"].read_text()
+    assert "along_cm" in written["placement"].read_text() and "grip_cm" not in t  # no grips recorded: no column
+    for tr, grip in zip(trials, [[0.0, 0.01], [0.0, -0.04], [0.0, -0.02], None, [0.0, 0.03]]):
+        if grip is not None:
+            tr["grip_dxy_m"] = grip
+    (tmp_path / "j" / "result.json").write_text(json.dumps(r))
+    t = agg.placement_table(agg.trials_frame(agg.find_results([tmp_path])[0])).set_index(["block_position", "place_position"])
+    assert t.loc[("A", "A"), "grip_cm"] == pytest.approx(-2.0) and t.loc[("B", "C"), "grip_cm"] == pytest.approx(3.0)
     for tr in trials:
         del tr["sheet_dxy_m"]
     (tmp_path / "j" / "result.json").write_text(json.dumps(r))

@@ -59,6 +59,7 @@ def trials_frame(results: list[dict]) -> pd.DataFrame:
     for r in results:
         for t in r["trials"]:
             dx, dy = t.get("sheet_dxy_m") or (None, None)
+            gx, gy = t.get("grip_dxy_m") or (None, None)
             rows.append({"task": r["task"], "model": r["model"], "situation": r["situation"],
                          "alpha": r.get("alpha"), "seed": r.get("seed"), "sweep": r.get("sweep"),
                          "block_position": t["block_position"], "block_offset": t.get("block_offset"),
@@ -67,7 +68,7 @@ def trials_frame(results: list[dict]) -> pd.DataFrame:
                          "distance_px": (t.get("attention") or {}).get("mean_object_distance_px"),
                          "jitter_px": (t.get("attention") or {}).get("mean_jitter_px"),
                          "outcome": t.get("outcome"), "sheet_offset_m": t.get("sheet_offset_m"),
-                         "sheet_dx_m": dx, "sheet_dy_m": dy,
+                         "sheet_dx_m": dx, "sheet_dy_m": dy, "grip_dx_m": gx, "grip_dy_m": gy,
                          "labelled": t["block_position"] in "ABCDE" and len(t["block_position"]) == 1})
     return pd.DataFrame(rows)
 
@@ -202,18 +203,26 @@ def placement_table(df: pd.DataFrame) -> pd.DataFrame:
     block's end from the sheet's centre over the trials that lifted it (cm; `along` the A..E line,
     + towards E; `across` it, + away from the arm). A success rate says a combination fails; this
     says whether its blocks land one slot off, and whether the offset follows the place or the
-    block's start. Results made before offsets were recorded have none and are left out."""
+    block's start. `grip_cm`, the hand's median offset along the block from its centre at the lift
+    (+ towards E), says whether a block lands off because it was held at its end: it then lands
+    about -grip_cm from where the hand let go. Results made before offsets (or grips) were recorded
+    have none and are left out (the grip column too)."""
     if "sheet_dy_m" not in df or df.sheet_dy_m.isna().all():
         return pd.DataFrame()
     d = _paper_alpha(df[(df.task == "pick_place") & df.labelled & df.place_position.notna()])
     rows = []
     keys = ["task", "model", "situation", "seed", "block_position", "place_position"]
+    grips = "grip_dy_m" in d and d.grip_dy_m.notna().any()
     for k, m in _in_paper_order(d.groupby(keys, sort=False, dropna=False)):
         lifted = m[(m.outcome != "not_lifted") & m.sheet_dy_m.notna()]
-        rows.append({**dict(zip(keys, k)), "n": len(m), "success_%": 100 * float(m.success.mean()),
-                     "lifted_%": 100 * len(lifted) / len(m),
-                     "along_cm": 100 * float(lifted.sheet_dy_m.median()) if len(lifted) else None,
-                     "across_cm": 100 * float(lifted.sheet_dx_m.median()) if len(lifted) else None})
+        row = {**dict(zip(keys, k)), "n": len(m), "success_%": 100 * float(m.success.mean()),
+               "lifted_%": 100 * len(lifted) / len(m),
+               "along_cm": 100 * float(lifted.sheet_dy_m.median()) if len(lifted) else None,
+               "across_cm": 100 * float(lifted.sheet_dx_m.median()) if len(lifted) else None}
+        if grips:
+            held = lifted.grip_dy_m.dropna()
+            row["grip_cm"] = 100 * float(held.median()) if len(held) else None
+        rows.append(row)
     return pd.DataFrame(rows)
 
 

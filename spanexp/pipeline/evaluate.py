@@ -125,7 +125,7 @@ def _evaluate(cfg: DictConfig, ckpt: Optional[Path], out_dir: Path, extra: dict,
                "taught": protocol.is_taught(trial.block), "success": bool(res.success)}
         if trial.place is not None:
             rec.update(place_position=trial.place.label, place_taught=protocol.is_taught(trial.place))
-        rec.update(outcome.classify(res.block_pos, res.success, res.sheet_xy))
+        rec.update(outcome.classify(res.block_pos, res.success, res.sheet_xy, res.hand_pos))
         if res.attention is not None:
             rec["attention"] = res.attention
         records.append(rec)
