@@ -38,7 +38,8 @@ demos:
                           # taught A, C, E). Without it the nets aimed by their sheet point but snapped the untaught places to
                           # taught ones. Full 300-epoch trainings at both development seeds: the four scenes' mean 34.0 -> 48.5%
                           # (seed 0) and 32.7 -> 48.9% (seed 2), 8-cell mean 33.4 -> 48.7% (session 26's rule asked +8 and
-                          # neither seed falling); the obstacles fell at seed 0 (22.0 -> 19.2%; results/README.md, sessions 28-29)
+                          # neither seed falling); the obstacles fell at seed 0 (22.0 -> 19.2%; results/README.md, sessions 28-29).
+                          # Table III over training seeds 0-2: 44.0 -> 51.5%, but seed 1, outside the rule, fell 64.7 -> 53.4% (session 30)
   # no table_colours: demos on three table colours removed the changed background's point shift but
   # lost level in the default scene (development mean of 8 cells 44.7 against 50.5%; results/README.md, session 12)
   # no wander (perturbation.std): picking's wandering demos (std 0.03) did worse here at 150 and 300 epochs at both development
