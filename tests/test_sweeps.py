@@ -160,6 +160,29 @@ def test_archive_keeps_both_trainings_of_one_config(tmp_path):
     assert links[1].with_name("train.json").is_file()
 
 
+def test_archive_takes_spanexp_eval_results_only_into_a_named_folder(tmp_path, capsys):
+    """A one-off `spanexp-eval` (eval_dir=...) has no sweep: archived only with --as, each job
+    named after its eval_dir, its checkpoint linked like a sweep job's."""
+    from spanexp.analysis.archive import main
+
+    train = tmp_path / "train" / "span-pick_place-0123456789"
+    train.mkdir(parents=True)
+    (train / "model.ckpt").write_bytes(b"weights")
+    (train / "train.json").write_text("{}")
+    for name in ("seed0", "seed1"):
+        (tmp_path / "evals" / name).mkdir(parents=True)
+        (tmp_path / "evals" / name / "result.json").write_text(json.dumps(
+            {"trials": [], "figures": {}, "checkpoint": str(train / "model.ckpt")}))
+    results = tmp_path / "results"
+    assert main([str(tmp_path / "evals"), str(results)]) == 0
+    assert "pass --as FOLDER" in capsys.readouterr().err and not results.exists()
+    assert main([str(tmp_path / "evals"), str(results), "--as", "grips"]) == 0
+    for name in ("seed0", "seed1"):
+        r = json.loads((results / "grips" / "jobs" / name / "result.json").read_text())
+        assert r["sweep"] == "grips" and "first_evaluated_for" not in r["archived"]
+        assert (results / "grips" / "jobs" / name / r["archived"]["checkpoint"]).resolve().read_bytes() == b"weights"
+
+
 def test_move_keeps_a_committed_runs_checkpoint_links(tmp_path):
     """Replacing a committed table moves the old one to history/: its links must still resolve,
     and a move onto an existing folder must leave both folders as they were."""

@@ -8,6 +8,7 @@ figures (videos with `--videos`), and each training's `model.ckpt` + `train.json
     python -m spanexp.analysis.archive multirun results [--videos]
     python -m spanexp.analysis.archive multirun/table3 results --as history/table3_old   # a replaced run
     python -m spanexp.analysis.archive --move results/table1 results/history/table1_old   # a committed one
+    python -m spanexp.analysis.archive <folder of spanexp-eval eval_dirs> results --as table3_grips   # one-off evaluations
 
 Checkpoint links are relative to where each result.json lands, so archive a run straight to
 its final place (`--as`), or move a committed one with `--move`, which re-points its links.
@@ -55,10 +56,12 @@ def archive_job(path: Path, result: dict, inputs: Path, out: Path, videos: bool 
     if len(job.parts) > 1:
         sweep, job = job.parts[0], Path(*job.parts[1:])
     else:
-        sweep = result.get("sweep") or "sweep"
+        sweep = result.get("sweep") or (Path(folder).name if folder else "sweep")
     dest = out / (folder or sweep) / "jobs" / job
     archived: dict = {"figures": {}}
-    if result.get("sweep") != sweep:
+    if result.get("sweep") is None:  # a spanexp-eval run: its folder stands for the sweep
+        result = dict(result, sweep=sweep)
+    elif result.get("sweep") != sweep:
         archived["first_evaluated_for"] = result.get("sweep")
         result = dict(result, sweep=sweep)
     eval_dir = Path(result.get("cached_result", path)).parent
@@ -80,13 +83,17 @@ def archive_job(path: Path, result: dict, inputs: Path, out: Path, videos: bool 
 
 
 def archive(inputs: Path, out: Path, videos: bool = False, folder: str | None = None) -> list[Path]:
-    """Every job under `inputs` (a job shared by two sweeps is archived under both)."""
+    """Every job under `inputs` (a job shared by two sweeps is archived under both). With `folder`,
+    also `spanexp-eval` results (no sweep; `inputs` then holds their eval_dirs), each job named
+    after its eval_dir."""
     done = []
     for path in sorted(inputs.rglob("result.json")):
         try:
             result = io.read_json(path)
-            if "sweep" not in result or "trials" not in result:
-                raise ValueError("not a spanexp result (no sweep/trials)")
+            if "trials" not in result:
+                raise ValueError("not a spanexp result (no trials)")
+            if result.get("sweep") is None and folder is None:
+                raise ValueError("a spanexp-eval result, outside any sweep: pass --as FOLDER to archive it")
         except (ValueError, OSError) as err:
             print(f"[spanexp] skipped {path}: {err}", file=sys.stderr)
             continue
