@@ -291,9 +291,11 @@ def test_committed_results_point_at_committed_checkpoints():
     assert not missing, "archived checkpoint links that do not resolve:\n" + "\n".join(missing)
 
 
-@pytest.mark.parametrize("sweep, job", [("table1", "model=span"), ("table1", "model=softmax_lstm"),
-                                        ("table3", "situation=default")])
-def test_sweeps_still_reach_their_committed_checkpoints(sweep, job, tmp_path, cpu):
+@pytest.mark.parametrize("folder, job", [("table1", "model=span"), ("table1", "model=softmax_lstm"),
+                                         ("table3", "situation=default"),
+                                         ("table3_seed1", "seed=1,situation=default,sweep_name=table3_seed1"),
+                                         ("table3_seed2", "seed=2,situation=default,sweep_name=table3_seed2")])
+def test_sweeps_still_reach_their_committed_checkpoints(folder, job, tmp_path, cpu):
     """A recipe change that alters a table's training key must come with a re-run: the committed
     results/ name the checkpoint a sweep job would train, and `spanexp-eval` replays it. Precision
     `auto` keys bf16 on a CPU with bfloat16 units and float32 elsewhere, so the test runs as if on
@@ -304,13 +306,13 @@ def test_sweeps_still_reach_their_committed_checkpoints(sweep, job, tmp_path, cp
     from spanexp import io
     from spanexp.pipeline import specs, stages
 
-    result = json.loads((ROOT / "results" / sweep / "jobs" / job / "result.json").read_text())
-    ckpt = (ROOT / "results" / sweep / "jobs" / job / result["archived"]["checkpoint"]).resolve()
+    result = json.loads((ROOT / "results" / folder / "jobs" / job / "result.json").read_text())
+    ckpt = (ROOT / "results" / folder / "jobs" / job / result["archived"]["checkpoint"]).resolve()
     committed = json.loads((ckpt.parent / "train.json").read_text())["key"]
     made_in = committed["trainer"]["precision"]
     assert made_in in ("bf16-mixed", "32-true"), made_in
     cpu({"amx_bf16"} if made_in == "bf16-mixed" else {"avx2"})
-    cfg = compose_sweep(sweep, tmp_path, (job,))
+    cfg = compose_sweep(folder.split("_seed")[0], tmp_path, tuple(job.split(",")))  # table3_seed1: table3 at seed=1
     assert io.config_hash(specs.collect_spec(cfg).key()) == committed["dataset"]  # the same demos
     assert stages.train_key(cfg, SimpleNamespace(manifest={"key": committed["dataset"]})) == committed
 
