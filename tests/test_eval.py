@@ -122,6 +122,22 @@ def test_place_stage_probe_reads_the_expert_and_a_model(compose_cfg):
 
     (row,) = handover_table(Path(ckpt), pairs=("AA",), handovers=(0, 99))
     assert row["pair"] == "AA" and row["h99"] is True and isinstance(row["h0"], bool)
+    (held,) = handover_table(Path(ckpt), pairs=("AA",), handovers=(99,), grip_shift=0.025)
+    assert held["h99"] is True and abs(held["along99"]) < 1.0  # gripped 2.5 cm off, the expert still centres the block
+    from spanexp.eval.expert_policy import ExpertPolicy
+    from spanexp.sim.env import make_env
+    from spanexp.sim.situation import Situation
+    from spanexp.sim.tasks import TaskSpec
+
+    env = make_env(TaskSpec("pick_place"), Situation())
+    expert = ExpertPolicy(env.physics.model.ptr, 100)
+    ctx = {"block_xy": np.array([0.5, 0.0]), "sheet_xy": np.array([0.6, 0.1]), "seed": 3}
+    plans = []
+    for shift in (None, np.array([0.0, 0.025, 0.0])):
+        expert.reset({**ctx, "grasp_shift": shift})
+        plans.append(expert.expert._pos.copy())
+    env.close()
+    np.testing.assert_allclose(plans[1][40] - plans[0][40], [0.0, 0.025, 0.0], atol=1e-9)  # the grasp (and place) move along the block
     with pytest.raises(ValueError, match="block\\+place labels like CE"):
         handover_table(Path(ckpt), pairs=("A",))
     from spanexp.eval.probe import load_situation

@@ -19,7 +19,8 @@ class ExpertPolicy:
     def reset(self, context: Optional[dict[str, Any]] = None) -> None:
         if not context or "block_xy" not in context:
             raise ValueError("the expert policy needs the true block position in its reset context")
-        self.expert.reset(context["block_xy"], context.get("sheet_xy"), np.random.default_rng(context.get("seed", 0)))
+        self.expert.reset(context["block_xy"], context.get("sheet_xy"), np.random.default_rng(context.get("seed", 0)),
+                          grasp_shift=context.get("grasp_shift"))
         self._step = 0
 
     def act(self, image: np.ndarray, joints: np.ndarray) -> np.ndarray:

@@ -27,6 +27,13 @@ reading of the scene.
 
     python -m spanexp.eval.probe <ckpt> --handover 0 30 45 60 [--pairs CC AC EC]
 
+With `--grip-shift 0.02` (m along the A..E line, + towards E) the expert grips the block that far
+from its centre, as the demos' `grasp_offset` does, and each cell also gives where the block came
+to rest along the line from the sheet's centre (cm): handed over after the lift, a net that makes
+up for the grip sets the block down near 0, one that centres the hand at about -2.
+
+    python -m spanexp.eval.probe <ckpt> --handover 45 --grip-shift -0.02 0 0.02 [--pairs CC AE]
+
 Every form takes `--situation dark|background|obstacles` (conf/situation/), to ask the same
 questions in a changed scene.
 
@@ -184,9 +191,11 @@ def place_stage_table(ckpt: Path, blocks=("A", "C", "E"), places=("A", "C", "E")
 
 
 def handover_table(ckpt: Path, pairs=("C", "A", "E"), handovers=(0, 30, 45, 60), seed: int = 1,
-                   situation=None) -> list[dict]:
+                   situation=None, grip_shift: float = 0.0) -> list[dict]:
     """Per pair ("C" for picking, "CE" = block C to place E) and handover step h: whether the
-    trial succeeds when the still expert drives steps 0..h-1 and the net the rest."""
+    trial succeeds when the still expert drives steps 0..h-1 and the net the rest (`h<h>`), and
+    for pick-and-place where the block ended along the line from the sheet's centre (`along<h>`,
+    cm). `grip_shift` (m along the line) moves the expert's grasp on the block."""
     import torch
 
     from ..models.registry import load_checkpoint
@@ -211,13 +220,15 @@ def handover_table(ckpt: Path, pairs=("C", "A", "E"), handovers=(0, 30, 45, 60),
             ctx = {"block_xy": env.task.block_xy.copy(), "seed": seed,
                    "sheet_xy": env.task.sheet_xy.copy() if task.with_sheet else None}
             net.reset(ctx)
-            expert.reset(ctx)
+            expert.reset({**ctx, "grasp_shift": np.array([0.0, grip_shift, 0.0])})
             for step in range(task.episode_steps - 1):
                 obs = ts.observation
                 mine = net.act(obs["image"], obs["joints"])
                 theirs = expert.act(obs["image"], obs["joints"])
                 ts = env.step(theirs if step < h else mine)
             row[f"h{h}"] = bool(env.success())
+            if task.with_sheet:
+                row[f"along{h}"] = round(100 * float(ts.observation["block_pos"][1] - env.task.sheet_xy[1]), 1)
         rows.append(row)
     env.close()
     return rows
@@ -300,6 +311,16 @@ def teacher_forced_base_joint(module, images: np.ndarray, joints: np.ndarray) ->
     return np.concatenate([joints[:1, 0], denormalize(pred.astype(np.float64), bounds)[:, 0]])
 
 
+def _print_handover(rows: list[dict], handovers, shift) -> None:
+    """Success (1/0) per pair and handover step, with the block's end along the line (cm) under a grip shift."""
+    if shift is not None:
+        print(f"grip shift {100 * shift:+.1f} cm (the expert's grasp on the block, + towards E)")
+    print("  ".join(f"{h:>10}" for h in ["pair", *[f"h{h}" for h in handovers]]))
+    for r in rows:
+        cells = [f"{int(r[f'h{h}'])}" + (f" ({r[f'along{h}']:+.1f})" if shift is not None else "") for h in handovers]
+        print("  ".join(f"{v:>10}" for v in [r["pair"], *cells]))
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("ckpt", type=Path)
@@ -307,6 +328,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--handover", type=int, nargs="+", help="steps at which the net takes over from the expert")
     parser.add_argument("--pairs", nargs="+", help="block labels (picking, with --handover) or block+place (CE)")
+    parser.add_argument("--grip-shift", type=float, nargs="+", metavar="M",
+                        help="with --handover, pick_place: the expert grips the block this far (m) along the line "
+                             "from its centre; one table per value, with where the block ended (cm)")
     parser.add_argument("--point-shift", type=int, metavar="STEPS",
                         help="mean shift of each attention point over steps 0..STEPS-1, default scene vs --situation")
     parser.add_argument("--sheet-swap", type=int, nargs="+", metavar="STEP",
@@ -336,15 +360,19 @@ def main(argv: list[str] | None = None) -> int:
             print(f"error: --handover {args.handover}: steps must lie in [0, 99]")
             return 2
         pairs = args.pairs or default_pairs
-        try:
-            rows = handover_table(args.ckpt, tuple(p.upper() for p in pairs), tuple(args.handover), seed=args.seed,
-                                  situation=scene)
-        except ValueError as err:
-            print(f"error: {err}")
+        shifts = args.grip_shift or [0.0]
+        if args.grip_shift and not (place and all(abs(g) <= 0.04 for g in shifts)):
+            print(f"error: --grip-shift {args.grip_shift}: a pick_place model's handover only, within +-0.04 m "
+                  "(the block is 0.095 m long)")
             return 2
-        print("  ".join(f"{h:>6}" for h in ["pair", *[f"h{h}" for h in args.handover]]))
-        for r in rows:
-            print("  ".join(f"{v:>6}" for v in [r["pair"], *[str(int(r[f'h{h}'])) for h in args.handover]]))
+        for shift in shifts:
+            try:
+                rows = handover_table(args.ckpt, tuple(p.upper() for p in pairs), tuple(args.handover),
+                                      seed=args.seed, situation=scene, grip_shift=shift)
+            except ValueError as err:
+                print(f"error: {err}")
+                return 2
+            _print_handover(rows, args.handover, shift if args.grip_shift else None)
         return 0
     if place:
         bad = [q for q in args.pairs or [] if len(q) != 2 or any(c not in "ABCDE" for c in q.upper())]
