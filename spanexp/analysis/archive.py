@@ -59,10 +59,9 @@ def archive_job(path: Path, result: dict, inputs: Path, out: Path, videos: bool 
         sweep = result.get("sweep") or (Path(folder).name if folder else "sweep")
     dest = out / (folder or sweep) / "jobs" / job
     archived: dict = {"figures": {}}
-    if result.get("sweep") is None:  # a spanexp-eval run: its folder stands for the sweep
-        result = dict(result, sweep=sweep)
-    elif result.get("sweep") != sweep:
-        archived["first_evaluated_for"] = result.get("sweep")
+    if result.get("sweep") not in (None, sweep):  # None: a spanexp-eval run, its folder stands for the sweep
+        archived["first_evaluated_for"] = result["sweep"]
+    if result.get("sweep") != sweep:
         result = dict(result, sweep=sweep)
     eval_dir = Path(result.get("cached_result", path)).parent
     for name, rel in (result.get("figures") or {}).items():
