@@ -12,7 +12,7 @@ import os
 import random
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, Optional
 
 import numpy as np
 import torch
@@ -69,20 +69,35 @@ class RandomState(Callback):
 
 class FitClock(Callback):
     """The seconds of fitting up to each checkpoint, added up over the segments of a resumed run
-    (the time between a segment's last checkpoint and its kill is not counted)."""
+    (the time between a segment's last checkpoint and its kill is not counted).
+
+    Two clocks: wall time (`seconds`), which also runs while the process is paused (SIGSTOP) or
+    waits for another job's cores, and the process's CPU time over all its threads (`cpu_seconds`),
+    which does not, so a paused training can still be told from a slow one. A segment saved before
+    the CPU clock existed makes the CPU total unknown (None) rather than short."""
 
     def __init__(self) -> None:
         self.before = 0.0
+        self.before_cpu: Optional[float] = 0.0
         self._start = time.perf_counter()
+        self._start_cpu = time.process_time()
 
     def on_fit_start(self, trainer, pl_module) -> None:
         self._start = time.perf_counter()
+        self._start_cpu = time.process_time()
 
     def seconds(self) -> float:
         return self.before + time.perf_counter() - self._start
 
+    def cpu_seconds(self) -> Optional[float]:
+        if self.before_cpu is None:
+            return None
+        return self.before_cpu + time.process_time() - self._start_cpu
+
     def state_dict(self) -> dict[str, Any]:
-        return {"seconds": self.seconds()}
+        return {"seconds": self.seconds(), "cpu_seconds": self.cpu_seconds()}
 
     def load_state_dict(self, state_dict: dict[str, Any]) -> None:
         self.before = float(state_dict["seconds"])
+        cpu = state_dict.get("cpu_seconds")
+        self.before_cpu = None if cpu is None else float(cpu)

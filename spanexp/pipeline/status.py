@@ -25,7 +25,8 @@ class TrainingStatus:
     seed: Optional[int] = None
     draw: int = 0                     # selection.redraw: the draw being trained (0 = the configured seed)
     rejected: int = 0                 # draws started over so far
-    seconds: Optional[float] = None   # fitting time, added up over the resumed segments
+    seconds: Optional[float] = None   # fitting time, added up over the resumed segments (wall)
+    cpu_seconds: Optional[float] = None   # the same fitting in CPU time (all threads); pauses add nothing
     best: Optional[tuple[float, int]] = None   # closed-loop selection: best success and its epoch
     error: Optional[str] = None       # why a file could not be read
 
@@ -57,6 +58,7 @@ def _finished(run_dir: Path, status: TrainingStatus) -> TrainingStatus:
     status.seed = info.get("key", {}).get("seed")
     status.max_epochs = info.get("key", {}).get("trainer", {}).get("max_epochs")
     status.seconds = info.get("seconds")
+    status.cpu_seconds = info.get("cpu_seconds")
     status.draw = int((info.get("draws") or {}).get("used", 0))
     status.best = _best_from((info.get("selection") or {}).get("history", []))
     return status
@@ -74,6 +76,8 @@ def _partial(last: Path, status: TrainingStatus) -> TrainingStatus:
     for key, state in ckpt.get("callbacks", {}).items():
         if key == "FitClock":
             status.seconds = round(float(state["seconds"]), 2)
+            cpu = state.get("cpu_seconds")
+            status.cpu_seconds = None if cpu is None else round(float(cpu), 2)
         elif key.startswith("ClosedLoopSelection"):
             status.best = _best_from(state.get("history", []))
     return status
@@ -113,13 +117,14 @@ def _hours(seconds: Optional[float]) -> str:
 
 def format_table(rows: list[TrainingStatus]) -> str:
     """One line per training, for the terminal."""
-    head = ("training", "state", "epochs", "seed", "draw", "fit time", "selection best")
+    head = ("training", "state", "epochs", "seed", "draw", "fit time", "cpu time", "selection best")
     lines = []
     for r in rows:
         epochs = "-" if r.epochs is None else f"{r.epochs}/{r.max_epochs}" if r.max_epochs else f"{r.epochs}"
         draw = f"{r.draw}" + (f" ({r.rejected} rejected)" if r.rejected else "")
         best = "-" if r.best is None else f"{r.best[0]:.2f} at epoch {r.best[1]}"
-        cells = (r.name, r.state, epochs, "-" if r.seed is None else str(r.seed), draw, _hours(r.seconds), best)
+        cells = (r.name, r.state, epochs, "-" if r.seed is None else str(r.seed), draw, _hours(r.seconds),
+                 _hours(r.cpu_seconds), best)
         lines.append(cells + ((f"unreadable: {r.error}",) if r.error else ()))
     widths = [max(len(str(c[i])) for c in [head, *lines]) for i in range(len(head))]
     out = ["  ".join(str(c).ljust(w) for c, w in zip(head, widths)).rstrip()]

@@ -68,14 +68,16 @@ def train(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progre
         torch.set_num_threads(_threads(cfg))
         rule = _redraw_rule(cfg)
         rejected = redraw.rejected(run_dir)
-        seconds, resumed = 0.0, []
+        seconds, cpu_seconds, resumed = 0.0, 0.0, []
         while True:
             draw = len(rejected)
             seed = redraw.draw_seed(int(cfg.seed), draw)
             last_draw = rule is None or draw + 1 >= rule.max_draws
-            trainer, module, selection, fit_seconds = _fit(cfg, dataset, run_dir, key, progress, draw, seed,
-                                                           last_draw, rule, resumed)
+            trainer, module, selection, clock = _fit(cfg, dataset, run_dir, key, progress, draw, seed,
+                                                     last_draw, rule, resumed)
+            fit_seconds, fit_cpu = clock.seconds(), clock.cpu_seconds()
             seconds += fit_seconds
+            cpu_seconds = None if cpu_seconds is None or fit_cpu is None else cpu_seconds + fit_cpu
             if selection is None or selection.rejected is None:
                 break
             print(f"[spanexp] draw {draw} (seed {seed}): the attention points miss {selection.rejected} (px, "
@@ -100,7 +102,8 @@ def train(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progre
         figures = training_figures(load_checkpoint(str(final))[0], dataset, run_dir)
         info = {"figures": figures, "sha256": io.sha256_file(final),
                 "command": f"spanexp-train {' '.join(provenance.overrides())}",
-                "key": key, "seconds": round(seconds, 2), "resumed": resumed,
+                "key": key, "seconds": round(seconds, 2),
+                "cpu_seconds": None if cpu_seconds is None else round(cpu_seconds, 2), "resumed": resumed,
                 "segments": module.spanexp_meta["segments"], "metrics": metrics,
                 "machine": {**provenance.machine(), "threads": torch.get_num_threads()},
                 "epochs": trainer.current_epoch,
@@ -116,8 +119,8 @@ def _fit(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progres
          last_draw: bool, rule: Optional[redraw.RedrawRule], resumed: list):
     """One draw: seed, build, fit (resuming this draw's last.ckpt if there is one).
 
-    A resume is appended to `resumed` with the epochs its checkpoint had done; the seconds
-    returned include the earlier segments' fitting up to their last checkpoint (FitClock)."""
+    A resume is appended to `resumed` with the epochs its checkpoint had done; the returned
+    FitClock includes the earlier segments' fitting up to their last checkpoint."""
     import lightning as L
 
     from .resume import LAST, FitClock, LastEveryEpoch, RandomState
@@ -174,7 +177,7 @@ def _fit(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progres
         trainer.fit(module, datamodule=dm, ckpt_path=resume)
     finally:
         tracking.finish(logger)
-    return trainer, module, selection, clock.seconds()
+    return trainer, module, selection, clock
 
 
 def _threads(cfg: DictConfig) -> int:

@@ -149,6 +149,7 @@ def test_a_resumed_training_ends_with_the_weights_of_an_uninterrupted_one(compos
             train(cfg, tiny_picking, killed, key, progress=False)
     first = torch.load(killed / "checkpoints" / "last.ckpt", map_location="cpu", weights_only=True)
     first_seconds = first["callbacks"]["FitClock"]["seconds"]
+    first_cpu = first["callbacks"]["FitClock"]["cpu_seconds"]
     _check_status_of_stopped(compose_cfg, tmp_path, killed, first_seconds, capsys)
     older = torch.load(killed / "checkpoints" / "last.ckpt", map_location="cpu", weights_only=False)
     del older["spanexp"]["max_epochs"]  # as a segment saved before the field existed
@@ -158,6 +159,7 @@ def test_a_resumed_training_ends_with_the_weights_of_an_uninterrupted_one(compos
     info = json.loads((killed / "train.json").read_text())
     assert info["resumed"] == [{"draw": 0, "epochs_done": 1}]
     assert info["seconds"] > first_seconds > 0  # the killed segment's fitting is counted too
+    assert info["cpu_seconds"] > first_cpu > 0
     assert info["machine"]["threads"] == 1 and isinstance(info["machine"]["isa"], list)  # what else sets the bits
     assert [(s["draw"], s["from_epoch"], s["threads"]) for s in info["segments"]] == [(0, 0, 1), (0, 1, 1)]
     a, b = (torch.load(p, map_location="cpu", weights_only=False)["state_dict"] for p in (straight, resumed))
@@ -165,6 +167,7 @@ def test_a_resumed_training_ends_with_the_weights_of_an_uninterrupted_one(compos
     assert all(torch.equal(a[k], b[k]) for k in a), [k for k in a if not torch.equal(a[k], b[k])]
     done = status.training_status(killed)
     assert (done.state, done.epochs, done.max_epochs, done.seconds) == ("done", 3, 3, info["seconds"])
+    assert done.cpu_seconds == info["cpu_seconds"]
 
 
 def _check_status_of_stopped(compose_cfg, root: Path, run_dir: Path, seconds: float, capsys) -> None:
@@ -215,3 +218,24 @@ def test_last_checkpoint_is_written_at_every_epoch_end(compose_cfg, tiny_picking
     train(cfg, tiny_picking, run_dir, stages.train_key(cfg, tiny_picking), progress=False)
     assert saved == [0, 1]
     assert not list(run_dir.rglob("*.tmp"))
+
+
+def test_fit_clock_counts_cpu_time_that_a_pause_does_not_add_to():
+    """A training paused with SIGSTOP (to let CI run) keeps its wall clock running; the CPU clock
+    is what tells the pause apart. A segment saved before the CPU clock makes its total unknown."""
+    from spanexp.pipeline.resume import FitClock
+
+    clock = FitClock()
+    clock.load_state_dict({"seconds": 10.0, "cpu_seconds": 4.0})
+    clock.on_fit_start(None, None)
+    time.sleep(0.3)  # waiting, as a stopped process does, costs no CPU
+    assert clock.seconds() >= 10.3
+    idle = clock.cpu_seconds()
+    assert 4.0 <= idle < 4.2
+    sum(i * i for i in range(2_000_000))  # working does
+    assert clock.cpu_seconds() > idle + 0.05
+    state = clock.state_dict()
+    assert state["seconds"] >= 10.3 and state["cpu_seconds"] == pytest.approx(clock.cpu_seconds(), abs=0.05)
+    older = FitClock()
+    older.load_state_dict({"seconds": 10.0})
+    assert older.cpu_seconds() is None and older.state_dict()["cpu_seconds"] is None
