@@ -63,6 +63,7 @@ def trials_frame(results: list[dict]) -> pd.DataFrame:
             rows.append({"task": r["task"], "model": r["model"], "situation": r["situation"],
                          "alpha": r.get("alpha"), "seed": r.get("seed"), "sweep": r.get("sweep"),
                          "block_position": t["block_position"], "block_offset": t.get("block_offset"),
+                         "trial_seed": t.get("seed"),
                          "place_position": t.get("place_position"), "taught": bool(t["taught"]),
                          "place_taught": t.get("place_taught"), "success": bool(t["success"]),
                          "distance_px": (t.get("attention") or {}).get("mean_object_distance_px"),

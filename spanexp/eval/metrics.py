@@ -33,3 +33,14 @@ def rate(outcomes: list[bool]) -> dict:
     lo, hi = wilson(k, n)
     return {"k": k, "n": n, "rate": (k / n) if n else None, "wilson_99": [lo, hi],
             "normal_99_halfwidth": normal_halfwidth(k, n)}
+
+
+def mcnemar_exact(b: int, c: int) -> float:
+    """Two-sided exact McNemar p-value for paired outcomes: `b` pairs only the first side won,
+    `c` only the second. Ties (both won or both failed) carry no information, so only the
+    b + c discordant pairs count, each a fair coin under "no difference"."""
+    n = b + c
+    if n == 0:
+        return 1.0
+    tail = sum(math.comb(n, i) for i in range(min(b, c) + 1)) / 2 ** n
+    return min(1.0, 2 * tail)
