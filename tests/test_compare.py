@@ -54,6 +54,9 @@ def test_sides_that_cannot_be_paired_are_refused_with_the_reason(tmp_path, capsy
     _side(twice / "s1", [0, 0, 1], train_seed=1)  # two trainings' trials on the same layouts
     with pytest.raises(cmp.CompareError, match="one training seed's"):
         cmp.load_side(twice, "base")
+    seedless = _side(tmp_path / "seedless", [1, 0], seeds=[None, None])
+    with pytest.raises(cmp.CompareError, match="no layout seed"):
+        cmp.load_side(seedless, "base")
     with pytest.raises(cmp.CompareError, match="no result.json"):
         cmp.load_side(tmp_path / "empty", "base")
     with pytest.raises(cmp.CompareError, match="not a column"):

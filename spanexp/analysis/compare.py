@@ -37,6 +37,9 @@ def load_side(root: str | Path, name: str) -> pd.DataFrame:
                            f"wrote (e.g. runs/eval or multirun/<sweep>)")
     df = trials_frame(results)
     df["place_position"] = df["place_position"].fillna("-")
+    if df.trial_seed.isna().any():
+        raise CompareError(f"{name} {root}: {int(df.trial_seed.isna().sum())} trials record no layout seed, so they "
+                           f"cannot be paired; evaluate the checkpoint again with spanexp-eval")
     dup = df.duplicated(list(PAIR), keep=False)
     if dup.any():
         first = df[dup].iloc[0]
