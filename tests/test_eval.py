@@ -104,7 +104,7 @@ def test_model_job_is_cached_and_trains_once_over_situations(compose_cfg, tmp_pa
     _check_fine_tuning_from(Path(r1["checkpoint"]), compose_cfg)  # the same training as a fine-tuning's start
 
 
-def test_place_stage_probe_reads_the_expert_and_a_model(compose_cfg):
+def test_place_stage_probe_reads_the_expert_and_a_model(compose_cfg, capsys):
     """The pick-and-place probe: the expert's replayed demo lifts the block and sets it on the
     sheet; a (barely trained) model's row is measured the same way."""
     from spanexp.eval.probe import place_stage_table
@@ -155,6 +155,14 @@ def test_place_stage_probe_reads_the_expert_and_a_model(compose_cfg):
     assert same["same_motion"] and green["same_motion"]  # the scene changes the frames, not the expert
     with pytest.raises(ValueError, match="choose from .*'obstacles'"):
         load_situation("foggy")
+    from spanexp.eval.probe import main as probe
+
+    capsys.readouterr()
+    assert probe([str(ckpt), "--point-shift", "3", "--situation", "obstacles", "--each-distractor", "--pairs", "AA"]) == 0
+    heads = [line for line in capsys.readouterr().out.splitlines() if line.startswith("attention points")]
+    assert [h.split(" with only ")[1].split(" rgba")[0] for h in heads] == ["box", "box", "cylinder", "sphere"]
+    assert probe([str(ckpt), "--point-shift", "3", "--situation", "dark", "--each-distractor"]) == 2
+    assert "has no distractors" in capsys.readouterr().out
     # the sheet-swap probe: one unswapped trial per pair, then one per other place and start step
     from spanexp.eval.sheet_swap import sheet_swap_table
 

@@ -45,6 +45,13 @@ point on the block that moves in x reads the block at another place along the A.
 
     python -m spanexp.eval.probe <ckpt> --point-shift 45 --situation background [--pairs AA CC]
 
+With `--each-distractor` it prints one such table per object of the situation, each alone in
+the scene (same table and light), so that a point's jump is pinned on one object: a mean shift
+only says where the point went on average, and a point that switches between two objects
+averages to a place between them.
+
+    python -m spanexp.eval.probe <ckpt> --point-shift 10 --situation obstacles --each-distractor --pairs BC CC
+
 `--sheet-swap 0 35 50` asks whether a pick-and-place net aims by its sheet point: from each
 given step on, the points that read the sheet are moved to where the net sees a sheet at
 another place (`--to`, default A C E), and it prints where the hand let go
@@ -55,6 +62,7 @@ another place (`--to`, default A C E), and it prints where the hand let go
 from __future__ import annotations
 
 import argparse
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -333,6 +341,9 @@ def main(argv: list[str] | None = None) -> int:
                              "from its centre; one table per value, with where the block ended (cm)")
     parser.add_argument("--point-shift", type=int, metavar="STEPS",
                         help="mean shift of each attention point over steps 0..STEPS-1, default scene vs --situation")
+    parser.add_argument("--each-distractor", action="store_true",
+                        help="with --point-shift: one table per distractor of --situation, that object alone in the "
+                             "scene (same table and light), to tell which object pulls a point")
     parser.add_argument("--sheet-swap", type=int, nargs="+", metavar="STEP",
                         help="pick_place: from these steps on, move the sheet's attention points to another place")
     parser.add_argument("--to", nargs="+", default=["A", "C", "E"], help="with --sheet-swap: the places the points are moved to")
@@ -396,19 +407,31 @@ def _print_shift(args, scene, pairs) -> int:
     if not 1 <= args.point_shift <= 100:
         print(f"error: --point-shift {args.point_shift}: the steps must lie in [1, 100]")
         return 2
-    try:
-        rows = point_shift_table(args.ckpt, scene, tuple(p.upper() for p in pairs), until=args.point_shift)
-    except ValueError as err:
-        print(f"error: {err}")
-        return 2
-    print(f"attention points over steps 0..{args.point_shift - 1}: where each sits in the default scene and how "
-          f"far it moves with --situation {args.situation} (x, y in px)")
+    scenes = [(f"--situation {args.situation}", scene)]
+    if args.each_distractor:
+        if not scene.distractors:
+            print(f"error: --each-distractor: --situation {args.situation} has no distractors (try obstacles)")
+            return 2
+        scenes = [(f"only {d.shape} rgba {list(d.rgba)} at {list(d.pos)} of --situation {args.situation}",
+                   dataclasses.replace(scene, distractors=(d,))) for d in scene.distractors]
+    for label, one in scenes:
+        try:
+            rows = point_shift_table(args.ckpt, one, tuple(p.upper() for p in pairs), until=args.point_shift)
+        except ValueError as err:
+            print(f"error: {err}")
+            return 2
+        _print_shift_rows(rows, args.point_shift, label)
+    return 0
+
+
+def _print_shift_rows(rows: list[dict], steps: int, label: str) -> None:
+    print(f"attention points over steps 0..{steps - 1}: where each sits in the default scene and how "
+          f"far it moves with {label} (x, y in px)")
     for r in rows:
         cells = [f"p{i}({d[0]:.0f},{d[1]:.0f}) {s[0]:+.1f},{s[1]:+.1f}" for i, (d, s) in
                  enumerate(zip(r["default_xy"], r["shift_xy"]))]
         print(f"{r['pair']:>4}  " + "  ".join(cells) + ("" if r["same_motion"] else
                                                            "  (the expert's motion differed between the scenes)"))
-    return 0
 
 
 def _print_swap(args, scene, pairs) -> int:
