@@ -270,6 +270,34 @@ def test_joint_noise_comes_from_the_task_unless_overridden(compose_cfg):
     assert noise("task=pick_place", "augmentation=none") == 0.0
 
 
+def test_decoys_are_still_squares_near_the_objects_colour():
+    """augmentation.decoys: up to n squares of 3-5 px (of 64), each of decoy_rgb within the jitter,
+    standing still over a sequence; bad values are refused by name."""
+    import torch
+
+    from spanexp.data.datamodule import DECOY_JITTER, Augmentation
+
+    torch.manual_seed(0)
+    images, joints = torch.zeros(128, 3, 3, 64, 64), torch.rand(128, 3, 2)
+    aug = Augmentation(decoys=1, decoy_rgb=[0.85, 0.77, 0.05])
+    out, same = aug.apply(images, joints)
+    assert torch.equal(same, joints) and torch.equal(out, out[:, :1].expand_as(out))
+    changed = (out[:, 0] != 0).any(dim=1)                         # [B, H, W]
+    hit = changed.flatten(1).any(dim=1)
+    assert 0.3 < hit.float().mean() < 0.7                         # U{0, 1} decoys per sequence
+    for mask, frame in zip(changed[hit], out[hit, 0]):
+        rows, cols = mask.any(dim=1).nonzero(), mask.any(dim=0).nonzero()
+        side = len(rows)
+        assert 3 <= side <= 5 and len(cols) == side and int(mask.sum()) == side * side   # one square
+        colour = frame[:, mask].T
+        assert torch.equal(colour, colour[:1].expand_as(colour))
+        assert (colour[0] - torch.tensor([0.85, 0.77, 0.05])).abs().max() <= DECOY_JITTER + 1e-6
+    with pytest.raises(ValueError, match=r"decoys=-1: give a whole number of decoys"):
+        Augmentation(decoys=-1)
+    with pytest.raises(ValueError, match=r"decoy_rgb=\[1.5, 0.0, 0.0\]: give \[r, g, b\] in 0..1"):
+        Augmentation(decoys=1, decoy_rgb=[1.5, 0.0, 0.0])
+
+
 def test_patches_come_from_the_task_and_stay_out_of_the_key_when_off(compose_cfg):
     """pick_place trains with patches; picking (and patches=0) keep the keys of earlier trainings."""
     from types import SimpleNamespace
@@ -285,6 +313,9 @@ def test_patches_come_from_the_task_and_stay_out_of_the_key_when_off(compose_cfg
     patches, augmentation = key("task=pick_place")
     assert patches == 3 and augmentation["patches"] == 3      # conf/task/pick_place.yaml: patches
     assert "patches" not in key("task=pick_place", "augmentation.patches=0")[1]
+    assert not {"decoys", "decoy_rgb"} & set(augmentation)   # decoys off (the default): the keys stay as they were
+    decoys = key("task=pick_place", "augmentation.decoys=2")[1]
+    assert decoys["decoys"] == 2 and decoys["decoy_rgb"] == [0.85, 0.77, 0.05]
     assert key("task=pick_place", "augmentation=none")[0] is None
 
 

@@ -29,18 +29,26 @@ class Augmentation:
     hue: float = 0.0              # per-sequence hue turn about the grey axis, U(-h, h) of a full turn (0.5 = 180 deg)
     saturation: float = 0.0       # per-sequence saturation scale, U(1 - s, 1 + s)
     patches: int = 0              # per sequence, U{0..n} rectangles of one random colour each, held in place over its frames
+    decoys: int = 0               # per sequence, U{0..n} small squares near `decoy_rgb` (the object's colour), held still
+    decoy_rgb: tuple[float, float, float] = (0.85, 0.77, 0.05)   # the block as rendered in the default scene
 
     def __post_init__(self):
         for name in ("image_noise", "brightness", "contrast", "joint_noise", "point_noise", "joint_offset", "hue",
                      "saturation"):
             if not 0.0 <= getattr(self, name) <= 1.0:
                 raise ValueError(f"augmentation.{name}={getattr(self, name)} must lie in [0, 1]")
-        if not (isinstance(self.patches, int) and 0 <= self.patches <= MAX_PATCHES):
-            raise ValueError(f"augmentation.patches={self.patches!r}: give a whole number of patches in [0, {MAX_PATCHES}]")
+        for name in ("patches", "decoys"):
+            n = getattr(self, name)
+            if not (isinstance(n, int) and not isinstance(n, bool) and 0 <= n <= MAX_PATCHES):
+                raise ValueError(f"augmentation.{name}={n!r}: give a whole number of {name} in [0, {MAX_PATCHES}]")
+        rgb = tuple(self.decoy_rgb)
+        if len(rgb) != 3 or not all(isinstance(v, (int, float)) and 0.0 <= v <= 1.0 for v in rgb):
+            raise ValueError(f"augmentation.decoy_rgb={list(rgb)!r}: give [r, g, b] in 0..1 (the object's colour)")
+        object.__setattr__(self, "decoy_rgb", tuple(float(v) for v in rgb))
 
     def active(self) -> bool:
         return any((self.image_noise, self.brightness, self.contrast, self.joint_noise, self.joint_offset, self.hue,
-                    self.saturation, self.patches))
+                    self.saturation, self.patches, self.decoys))
 
     def apply(self, images: torch.Tensor, joints: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """images [B, T, 3, H, W] float, joints [B, T, D]; returns noisy copies."""
@@ -50,6 +58,8 @@ class Augmentation:
         shape = (b, 1, 1, 1, 1)
         if self.patches:  # objects in the scene first: the light and the camera noise fall on them too
             images = paste_patches(images, self.patches)
+        if self.decoys:
+            images = paste_patches(images, self.decoys, rgb=self.decoy_rgb, sides=DECOY_SIDE, square=True)
         if self.hue or self.saturation:
             images = torch.einsum("bij,btjhw->btihw", colour_matrices(b, self.hue, self.saturation, images.device), images)
         if self.contrast:
@@ -71,35 +81,44 @@ class Augmentation:
 
 MAX_PATCHES = 8
 PATCH_SIDE = (0.05, 0.125)  # a patch's side as a fraction of the frame's: 3-8 px of 64, about a block's size
+DECOY_SIDE = (0.05, 0.08)   # 3-5 px of 64: squares, not the block's 6 x 9 px footprint
+DECOY_JITTER = 0.1          # each decoy's colour: decoy_rgb + U(-j, j) per channel
 
 
-def paste_patches(images: torch.Tensor, n: int) -> torch.Tensor:
-    """Paste U{0..n} rectangles of one random colour each into every frame of each sequence of
+def paste_patches(images: torch.Tensor, n: int, rgb: Optional[tuple[float, float, float]] = None,
+                  sides: tuple[float, float] = PATCH_SIDE, square: bool = False) -> torch.Tensor:
+    """Paste U{0..n} rectangles of one colour each into every frame of each sequence of
     `images` [B, T, 3, H, W], at the same place in all its frames, as objects standing still.
+    The colour is random, or `rgb` jittered by DECOY_JITTER; `square` makes both sides equal.
 
     Why: a net trained on one scene may read a block-like or block-coloured object the demos
-    never had as the block (with obstacles, points jump to the green box; results/README.md,
-    session 21). Targets stay clean, so the image loss teaches the net to see past them.
+    never had as the block (with obstacles, points jump to the green box, results/README.md
+    session 21; at training seed 0 of the sheet-spread recipe, to the yellow cylinder, session 31).
+    Targets stay clean, so the image loss teaches the net to see past them.
     """
     b, _, _, h, w = images.shape
     device = images.device
     counts = torch.randint(0, n + 1, (b,), device=device)
     rows, cols = torch.arange(h, device=device), torch.arange(w, device=device)
     for i in range(n):
-        ph = _sides(b, h, device)
-        pw = _sides(b, w, device)
+        ph = _sides(b, h, device, sides)
+        pw = ph if square else _sides(b, w, device, sides)
         top = (torch.rand(b, device=device) * (h - ph + 1)).long()
         left = (torch.rand(b, device=device) * (w - pw + 1)).long()
         inside_r = (rows >= top[:, None]) & (rows < (top + ph)[:, None])
         inside_c = (cols >= left[:, None]) & (cols < (left + pw)[:, None])
         mask = inside_r[:, :, None] & inside_c[:, None, :] & (counts > i)[:, None, None]  # [B, H, W]
-        colour = torch.rand(b, 3, device=device, dtype=images.dtype)
+        if rgb is None:
+            colour = torch.rand(b, 3, device=device, dtype=images.dtype)
+        else:
+            jitter = (torch.rand(b, 3, device=device, dtype=images.dtype) * 2 - 1) * DECOY_JITTER
+            colour = (torch.tensor(rgb, device=device, dtype=images.dtype) + jitter).clamp(0, 1)
         images = torch.where(mask[:, None, None], colour[:, None, :, None, None], images)
     return images
 
 
-def _sides(b: int, size: int, device) -> torch.Tensor:
-    lo, hi = (max(1, round(f * size)) for f in PATCH_SIDE)
+def _sides(b: int, size: int, device, sides: tuple[float, float] = PATCH_SIDE) -> torch.Tensor:
+    lo, hi = (max(1, round(f * size)) for f in sides)
     return torch.randint(lo, hi + 1, (b,), device=device)
 
 

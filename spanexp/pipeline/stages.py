@@ -60,8 +60,10 @@ def train_key(cfg: DictConfig, dataset: ds.Dataset) -> dict:
     if not model.get("ema_decay"):  # off: the key of trainings made before the option existed
         model.pop("ema_decay", None)
     augmentation = specs.plain(cfg.augmentation)
-    if not augmentation.get("patches"):  # off: the key of trainings made before the option existed
-        augmentation.pop("patches", None)
+    for name, also in (("patches", ()), ("decoys", ("decoy_rgb",))):
+        if not augmentation.get(name):  # off: the key of trainings made before the option existed
+            for k in (name, *also):
+                augmentation.pop(k, None)
     key = {"format": TRAIN_FORMAT, "dataset": dataset.manifest["key"], "model": model,
            "data": specs.plain(cfg.data), "augmentation": augmentation, "trainer": trainer,
            "selection": selection, "seed": cfg.seed}
