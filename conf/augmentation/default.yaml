@@ -15,5 +15,6 @@ patches: ${oc.select:task.patches,0}   # per sequence, U{0..n} random-colour rec
                                        # so that a net sees past objects the demos never had; a task may set n (pick_place: 3)
 decoys: 0              # per sequence, U{0..n} squares of 3-5 px near decoy_rgb, held still: objects in the block's colour
                        # but not its shape, as the obstacles' yellow cylinder (which pulls the block points of
-                       # pick-and-place's training seed 0; results/README.md, session 31). Off: under test
+                       # pick-and-place's training seed 0; results/README.md, session 31). Off: no sign (a 40-epoch
+                       # fine-tuning of that net lost both rows; picking +12 with obstacles against a control, p 0.39)
 decoy_rgb: [0.85, 0.77, 0.05]   # the block's colour as rendered in the default scene (mean of its pixels in a demo frame)
