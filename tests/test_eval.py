@@ -163,6 +163,8 @@ def test_place_stage_probe_reads_the_expert_and_a_model(compose_cfg, capsys):
     assert [h.split(" with only ")[1].split(" rgba")[0] for h in heads] == ["box", "box", "cylinder", "sphere"]
     assert probe([str(ckpt), "--point-shift", "3", "--situation", "dark", "--each-distractor"]) == 2
     assert "has no distractors" in capsys.readouterr().out
+    assert probe([str(ckpt), "--situation", "obstacles", "--each-distractor"]) == 2
+    assert "goes with --point-shift" in capsys.readouterr().out
     # the sheet-swap probe: one unswapped trial per pair, then one per other place and start step
     from spanexp.eval.sheet_swap import sheet_swap_table
 

@@ -362,6 +362,9 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     place = _task_name(args.ckpt) == "pick_place"
     default_pairs = ["AA", "AC", "AE", "CA", "CC", "CE", "EA", "EC", "EE"] if place else ["A", "B", "C", "D", "E"]
+    if args.each_distractor and args.point_shift is None:
+        print("error: --each-distractor goes with --point-shift STEPS (e.g. --point-shift 45 --situation obstacles)")
+        return 2
     if args.point_shift is not None:
         return _print_shift(args, scene, args.pairs or default_pairs)
     if args.sheet_swap:
