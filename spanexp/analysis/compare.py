@@ -70,18 +70,19 @@ def _row(m: pd.DataFrame) -> dict:
 
 def compare(base: pd.DataFrame, cand: pd.DataFrame, by: Sequence[str] = ("situation",)) -> pd.DataFrame:
     """One row per group of `by` (situations in the paper's order) and a last row over all pairs."""
+    return paired_table(pair(base, cand)[0], by)
+
+
+def paired_table(m: pd.DataFrame, by: Sequence[str] = ("situation",)) -> pd.DataFrame:
+    """compare() on trials already paired by `pair`."""
     bad = [g for g in by if g not in GROUPS]
     if bad:
         raise CompareError(f"--by {' '.join(bad)}: not a column to group by; choose from {', '.join(GROUPS)}")
-    m, _, _ = pair(base, cand)
     rows = []
     if by:
         order = {s: i for i, s in enumerate(PAPER_SITUATIONS)}
-        keys = sorted(set(m[list(by)].itertuples(index=False, name=None)),
-                      key=lambda k: tuple((order.get(v, len(order)), str(v)) for v in k))
-        for k in keys:
-            sel = m[(m[list(by)] == pd.Series(k, index=list(by))).all(axis=1)]
-            rows.append({**dict(zip(by, k)), **_row(sel)})
+        groups = sorted(m.groupby(list(by)), key=lambda g: tuple((order.get(v, len(order)), str(v)) for v in g[0]))
+        rows = [{**dict(zip(by, k)), **_row(sel)} for k, sel in groups]
     rows.append({**({g: "all" for g in by} if by else {"trials": "all"}), **_row(m)})
     return pd.DataFrame(rows)
 
@@ -95,8 +96,8 @@ def main(argv: Optional[list[str]] = None) -> int:
     a = ap.parse_args(argv)
     try:
         base, cand = load_side(a.base, "base"), load_side(a.candidate, "candidate")
-        table = compare(base, cand, a.by)
-        _, ub, uc = pair(base, cand)
+        paired, ub, uc = pair(base, cand)
+        table = paired_table(paired, a.by)
     except CompareError as err:
         print(f"[compare] {err}", file=sys.stderr)
         return 2
