@@ -67,6 +67,7 @@ def train(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progre
             return final
         torch.set_num_threads(_threads(cfg))
         rule = _redraw_rule(cfg)
+        init = specs.init_checkpoint(cfg)
         rejected = redraw.rejected(run_dir)
         seconds, cpu_seconds, resumed = 0.0, 0.0, []
         while True:
@@ -74,7 +75,7 @@ def train(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progre
             seed = redraw.draw_seed(int(cfg.seed), draw)
             last_draw = rule is None or draw + 1 >= rule.max_draws
             trainer, module, selection, clock = _fit(cfg, dataset, run_dir, key, progress, draw, seed,
-                                                     last_draw, rule, resumed)
+                                                     last_draw, rule, resumed, init)
             fit_seconds, fit_cpu = clock.seconds(), clock.cpu_seconds()
             seconds += fit_seconds
             cpu_seconds = None if cpu_seconds is None or fit_cpu is None else cpu_seconds + fit_cpu
@@ -116,8 +117,9 @@ def train(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progre
 
 
 def _fit(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progress: bool, draw: int, seed: int,
-         last_draw: bool, rule: Optional[redraw.RedrawRule], resumed: list):
-    """One draw: seed, build, fit (resuming this draw's last.ckpt if there is one).
+         last_draw: bool, rule: Optional[redraw.RedrawRule], resumed: list, init: Optional[dict[str, Any]]):
+    """One draw: seed, build, fit (resuming this draw's last.ckpt if there is one). `init` is
+    `specs.init_checkpoint(cfg)`, loaded once for all draws.
 
     A resume is appended to `resumed` with the epochs its checkpoint had done; the returned
     FitClock includes the earlier segments' fitting up to their last checkpoint."""
@@ -128,7 +130,6 @@ def _fit(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progres
     ModelCheckpoint = _atomic_checkpoint_class()
     L.seed_everything(seed, workers=True, verbose=False)
     module = build_module(specs.plain(cfg.model))
-    init = specs.init_checkpoint(cfg)
     dm = build_datamodule(cfg, dataset, seed, bounds=init["bounds"] if init else None)
     dm.setup("fit")
     if init:  # fine-tuning: the start's weights, and its joint scale, so that they mean what they meant
