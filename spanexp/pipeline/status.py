@@ -67,7 +67,7 @@ def _finished(run_dir: Path, status: TrainingStatus) -> TrainingStatus:
 def _partial(last: Path, status: TrainingStatus) -> TrainingStatus:
     import torch
 
-    ckpt = torch.load(last, map_location="cpu", weights_only=False)
+    ckpt = torch.load(last, map_location="cpu", weights_only=True)
     meta = ckpt.get("spanexp", {})
     status.epochs = int(ckpt.get("epoch", -1)) + 1
     status.max_epochs = meta.get("max_epochs")

@@ -169,7 +169,7 @@ def _fit(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progres
     resume = str(last) if last.is_file() else None
     done, earlier = 0, []
     if resume:
-        saved = torch.load(last, map_location="cpu", weights_only=False)
+        saved = torch.load(last, map_location="cpu", weights_only=True)
         done, earlier = int(saved.get("epoch", -1)) + 1, list(saved.get("spanexp", {}).get("segments", []))
         resumed.append({"draw": draw, "epochs_done": done})
         print(f"[spanexp] resuming training from {last} ({done} epochs done)", file=sys.stderr)
