@@ -10,7 +10,8 @@ joint_noise: ${oc.select:task.joint_noise,0.2}   # std on min-max-normalised joi
                                                  # a task may set its own (pick_place: 0.3)
 point_noise: 0.0        # std on the attention points the LSTM reads ([0, 1] map units): 0.1 in a 40-epoch fine-tuning of
                         # pick-and-place lifted the untaught places but not the probe's follow count; no sign by its rule
-                        # (results/README.md, session 27)
+                        # (results/README.md, session 27); in full trainings +4.6 at development seed 0 and -39.5 at
+                        # seed 2 (a draw without a sheet point): not adopted (session 32)
 patches: ${oc.select:task.patches,0}   # per sequence, U{0..n} random-colour rectangles held still in the input frames,
                                        # so that a net sees past objects the demos never had; a task may set n (pick_place: 3)
 decoys: 0              # per sequence, U{0..n} squares of 3-5 px near decoy_rgb, held still: objects in the block's colour
