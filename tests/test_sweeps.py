@@ -292,6 +292,7 @@ def test_committed_results_point_at_committed_checkpoints():
 
 
 @pytest.mark.parametrize("folder, job", [("table1", "model=span"), ("table1", "model=softmax_lstm"),
+                                         ("seeds", "seed=1"), ("seeds", "seed=2"),
                                          ("table3", "situation=default"),
                                          ("table3_seed1", "seed=1,situation=default,sweep_name=table3_seed1"),
                                          ("table3_seed2", "seed=2,situation=default,sweep_name=table3_seed2")])
