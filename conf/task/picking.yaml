@@ -18,3 +18,6 @@ demos:
     std: 0.03               # joystick demos are not clean paths). 0.03 rad raised untaught success at all three
     tau: 8                  # development seeds (B+D 45/60 against 30/60; results/README.md, session 9);
     calm_steps: 6           # task.demos.perturbation.std=0 gives the clean demos (and their cache keys) back
+  ghosts: 0                 # per view, U{0..n} objects rendered into a demo's input frames only, never into its targets
+                            # (sim/ghosts.py; our choice, under development: results/README.md, session 35; 0 = off)
+  ghost_views: 8            # with ghosts: renders of each demo, each with ghosts of its own draw; a batch reads one

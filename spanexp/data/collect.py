@@ -17,7 +17,7 @@ from filelock import FileLock
 from tqdm import tqdm
 
 from .. import io
-from ..sim import layout
+from ..sim import ghosts, layout
 from ..sim.expert import Expert, ExpertConfig
 from ..sim.perturbation import JointWobble, PerturbationConfig, calm_profile
 from ..sim.situation import Situation
@@ -26,7 +26,8 @@ from . import dataset as ds
 from . import episode as ep
 
 MAX_ATTEMPTS = 3
-OPTIONAL_FIELDS = ("perturbation", "table_colours", "block_spread", "sheet_spread")  # CollectSpec fields that are off when falsy
+MAX_GHOST_VIEWS = 32
+OPTIONAL_FIELDS = ("perturbation", "table_colours", "block_spread", "sheet_spread", "ghosts")  # CollectSpec fields that are off when falsy
 
 
 @dataclass(frozen=True)
@@ -42,6 +43,14 @@ class CollectSpec:
     table_colours: tuple[tuple[float, float, float, float], ...] = ()  # demo i on colour i mod n (() = the situation's)
     block_spread: float = 0.0  # demo i's block start moves along the A..E line by U(-s, s) m (0 = off)
     sheet_spread: float = 0.0  # pick_place: demo i's sheet moves along the line by its own U(-s, s) m (0 = off)
+    ghosts: int = 0  # demo i's input frames also show U{0..n} ghosts (sim/ghosts.py), its targets not (0 = off)
+    ghost_views: int = 8  # with ghosts: this many renders of each demo, each with ghosts of its own draw
+
+    def __post_init__(self) -> None:
+        for name, lo, hi in (("ghosts", 0, sum(ghosts.MAX_GHOSTS.values())), ("ghost_views", 1, MAX_GHOST_VIEWS)):
+            n = getattr(self, name)
+            if not (isinstance(n, int) and not isinstance(n, bool) and lo <= n <= hi):
+                raise ValueError(f"task.demos.{name}={n!r}: give a whole number in [{lo}, {hi}]")
 
     def trials(self) -> list[Trial]:
         blocks = layout.resolve_all(self.positions)
@@ -57,6 +66,8 @@ class CollectSpec:
         for name in OPTIONAL_FIELDS:
             if not getattr(self, name):
                 key.pop(name)
+        if not self.ghosts:
+            key.pop("ghost_views")
         return key
 
     def trial_of(self, index: int, trial: Trial) -> Trial:
@@ -70,6 +81,20 @@ class CollectSpec:
             shift = np.random.default_rng([self.seed, index, 3]).uniform(-self.sheet_spread, self.sheet_spread)
             trial = replace(trial, place=layout.Slot(trial.place.label, trial.place.offset + float(shift)))
         return trial
+
+    def ghosts_of(self, index: int, trial: Trial) -> list[tuple]:
+        """Demo `index`'s ghosts, one draw per view, from streams of their own (the same for every
+        attempt), kept clear of where its block (and sheet) start. Several views, because one
+        draw per demo would show a training only as many ghost scenes as it has demos."""
+        if not self.ghosts:
+            return []
+        margin = self.task.placement_noise
+        clear = [(layout.BLOCK_ROW_X, trial.block.offset, layout.BLOCK_HALF[0] + margin, layout.BLOCK_HALF[1] + margin)]
+        if trial.place is not None:
+            clear.append((layout.SHEET_ROW_X, trial.place.offset, layout.SHEET_HALF[0] + margin,
+                          layout.SHEET_HALF[1] + margin))
+        return [ghosts.draw_ghosts(np.random.default_rng([self.seed, index, 4, view]), self.ghosts, clear)
+                for view in range(self.ghost_views)]
 
     def situation_of(self, index: int) -> Situation:
         """The scene demo `index` is recorded in: the situation, on table colour index mod n. A pair's
@@ -101,6 +126,7 @@ def record_episode(spec: CollectSpec, index: int, trial: Trial) -> ep.Episode:
     scene = spec.situation_of(index)
     env.task.situation = scene  # read at reset only; the compiled model does not depend on it
     trial = spec.trial_of(index, trial)
+    drawn = spec.ghosts_of(index, trial)
     for attempt in range(MAX_ATTEMPTS):
         ss = np.random.SeedSequence([spec.seed, index, attempt])
         env_seed, expert_seed = ss.generate_state(2)
@@ -115,10 +141,12 @@ def record_episode(spec: CollectSpec, index: int, trial: Trial) -> ep.Episode:
         if pert is not None and pert.std > 0:
             wobble = JointWobble(pert, pert_rng)
             calm = calm_profile(expert.near_objects(), pert.calm_steps)
-        frames, joints, targets, block, hand = [], [], [], [], []
+        frames, joints, targets, block, hand, ghost_frames = [], [], [], [], [], []
         for step in range(spec.task.episode_steps):
             obs = ts.observation
             frames.append(obs["image"])
+            if drawn:
+                ghost_frames.append(_ghost_views(env, drawn))
             joints.append(obs["joints"])
             block.append(obs["block_pos"])
             hand.append(obs["hand_pos"])
@@ -149,9 +177,30 @@ def record_episode(spec: CollectSpec, index: int, trial: Trial) -> ep.Episode:
     if spec.sheet_spread and trial.place is not None:  # only then, so earlier datasets keep their bytes
         meta["place_offset"] = trial.place.offset
     extras = {"targets": np.stack(targets), "block_pos": np.stack(block), "hand_pos": np.stack(hand)}
+    if spec.ghosts:  # only then, so earlier datasets keep their bytes
+        meta["ghosts"] = _ghost_meta(drawn)
+        extras["ghost_images"] = np.stack(ghost_frames, axis=1)  # [views, T, H, W, 3]
     if spec.task.with_sheet:
         extras["sheet_pos"] = np.array([*env.task.sheet_xy, 0.0], dtype=np.float32)
     return ep.Episode(np.stack(frames), np.stack(joints), meta, extras)
+
+
+def _ghost_views(env, drawn: list[tuple]) -> np.ndarray:
+    """The current state rendered once per view with that view's ghosts: [views, H, W, 3]. The
+    ghosts have no contact, so moving them between renders leaves the physics as it was."""
+    frames = []
+    for view in drawn:
+        env.task.ghosts = view
+        env.task.place_ghosts(env.physics)
+        frames.append(env.task.render(env.physics, ghosts=True))
+    env.task.ghosts = ()
+    env.task.place_ghosts(env.physics)
+    return np.stack(frames)
+
+
+def _ghost_meta(drawn: list[tuple]) -> list[list[dict[str, Any]]]:
+    return [[{"shape": g.shape, "rgba": list(g.rgba), "pos": list(g.pos), "size": list(g.size)} for g in view]
+            for view in drawn]
 
 
 def _record_and_save(args: tuple[CollectSpec, int, Trial, str]) -> dict[str, Any]:

@@ -208,7 +208,12 @@ class EpisodeDataModule(L.LightningDataModule):
         norm = normalize(joints, self.bounds).astype(np.float32)
         images_t = torch.from_numpy(images)  # uint8 [N, T, H, W, 3]; converted per batch
         joints_t = torch.from_numpy(norm)
-        self._train = TensorDataset(images_t[train_idx], joints_t[train_idx])
+        ghosts = data.ghost_images()
+        # with ghosts a training batch is (targets, joints, input views): the net reads frames with
+        # them and predicts the frames without; validation reads the clean frames as before
+        train = (images_t[train_idx], joints_t[train_idx]) + (
+            (torch.from_numpy(ghosts)[train_idx],) if ghosts is not None else ())
+        self._train = TensorDataset(*train)
         self._val = TensorDataset(images_t[val_idx], joints_t[val_idx]) if val_idx else None
         self.train_indices, self.val_indices = train_idx, val_idx
 

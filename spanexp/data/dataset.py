@@ -68,6 +68,24 @@ class Dataset:
         return np.stack([e.images for e in eps]), np.stack([e.joints for e in eps])
 
 
+    def ghost_images(self, indices: Optional[list[int]] = None) -> Optional[np.ndarray]:
+        """The input frames with ghosts [N, views, T, H, W, 3] uint8 (sim/ghosts.py), or None when
+        the demos were recorded without them."""
+        if not self.manifest.get("spec", {}).get("ghosts"):
+            return None
+        idx = range(len(self)) if indices is None else indices
+        frames = []
+        for i in idx:
+            e = self.episode(i)
+            g = e.extras.get("ghost_images")
+            if g is None or g.ndim != 5 or g.shape[1:] != e.images.shape:
+                raise ep.CorruptArtefact(f"{self.root / self.entries[i]['file']}: the manifest says the demos have "
+                                         f"ghosts, this episode has no ghost frames [views, T, H, W, 3] of its images' shape. "
+                                         f"Rebuild it with: {self.rebuild_hint()}")
+            frames.append(e.extras["ghost_images"])
+        return np.stack(frames)
+
+
 def is_complete(root: str | os.PathLike) -> bool:
     return (Path(root) / MANIFEST).is_file()
 

@@ -159,12 +159,24 @@ class SequenceModule(L.LightningModule):
     def _batch(self, batch):
         from ..data.datamodule import to_model_images
 
-        images_u8, joints = batch
+        images_u8, joints = batch[0], batch[1]
         return to_model_images(images_u8), joints
 
     def training_loss(self, batch):
+        """A batch of demos with ghosts (sim/ghosts.py) carries the frames the net reads third,
+        in several views; the loss always compares with the clean frames."""
+        from ..data.datamodule import to_model_images
+
         images, joints = self._batch(batch)
-        noisy = self.augmentation.apply(images, joints) if self.augmentation is not None else None
+        inputs = images
+        if len(batch) > 2:  # [B, views, T, H, W, 3]: one view per sequence, drawn afresh each batch
+            views = batch[2]
+            pick = torch.randint(0, views.shape[1], (views.shape[0],), device=views.device)
+            inputs = to_model_images(views[torch.arange(views.shape[0], device=views.device), pick])
+        if self.augmentation is not None:
+            noisy = self.augmentation.apply(inputs, joints)
+        else:
+            noisy = (inputs, joints) if len(batch) > 2 else None
         loss, terms, _ = self.compute_loss(images, joints, noisy)
         return loss, terms, images.shape[0]
 

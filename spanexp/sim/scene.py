@@ -2,11 +2,12 @@
 
 Everything that a situation or a trial changes (block and sheet position, colours, light,
 distractors) is a model field written at reset, so the MJCF is compiled once per task.
-Distractors live in a fixed pool of mocap bodies parked under the table when unused.
+Distractors live in a fixed pool of mocap bodies parked under the table when unused; so do
+the ghosts of the demos' input frames (ghosts.py), which have no contact and a hidden geom group.
 """
 from __future__ import annotations
 
-from . import arm, layout
+from . import arm, ghosts, layout
 from .situation import DEFAULT_TABLE_RGBA, MAX_DISTRACTORS
 
 CAMERA = "front"
@@ -21,13 +22,23 @@ def distractor_names() -> list[tuple[str, str]]:
     return [(f"distractor_{shape}{i}", shape) for shape, n in MAX_DISTRACTORS.items() for i in range(n)]
 
 
-def _distractor_xml(name: str, shape: str, k: int) -> str:
+def ghost_names() -> list[tuple[str, str]]:
+    """(body name, shape) of every ghost slot (sim/ghosts.py), in a fixed order."""
+    return [(f"ghost_{shape}{i}", shape) for shape, n in ghosts.MAX_GHOSTS.items() for i in range(n)]
+
+
+def _distractor_xml(name: str, shape: str, k: int, geom_extra: str = _CONTACT) -> str:
     size = {"box": "0.02 0.02 0.02", "cylinder": "0.02 0.02", "sphere": "0.02"}[shape]
     x = -0.6 - 0.1 * k
     return (
         f'<body name="{name}" mocap="true" pos="{x:.2f} 0 {PARK_Z}">'
-        f'<geom name="{name}" type="{shape}" size="{size}" rgba="1 0 0 1" {_CONTACT}/></body>'
+        f'<geom name="{name}" type="{shape}" size="{size}" rgba="1 0 0 1" {geom_extra}/></body>'
     )
+
+
+def _ghost_xml(name: str, shape: str, k: int) -> str:
+    """A ghost has no contact and sits in a geom group the camera leaves out unless asked."""
+    return _distractor_xml(name, shape, k, f'contype="0" conaffinity="0" group="{ghosts.GROUP}"')
 
 
 def scene_xml(with_sheet: bool, size: int = IMAGE_SIZE) -> str:
@@ -43,6 +54,9 @@ def scene_xml(with_sheet: bool, size: int = IMAGE_SIZE) -> str:
         else ""
     )
     distractors = "\n".join(_distractor_xml(n, s, k) for k, (n, s) in enumerate(distractor_names()))
+    # Ghosts come after the obstacles (which keep their mocap ids) and park where they park: the
+    # model's extent, and with it the camera's clip planes and every frame's bytes, stay as they were.
+    distractors += "\n" + "\n".join(_ghost_xml(n, s, k) for k, (n, s) in enumerate(ghost_names()))
     return f"""
 <mujoco model="spanexp_iiwa">
   <compiler angle="radian" autolimits="true"/>

@@ -9,11 +9,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Optional
 
+import mujoco as mj
 import numpy as np
 from dm_control.suite import base
 
-from . import arm, layout, scene
-from .situation import Situation
+from . import arm, ghosts, layout, scene
+from .situation import Distractor, Situation
 
 TASKS = ("picking", "pick_place")
 CONTROL_DT = 0.1
@@ -62,8 +63,11 @@ class IiwaTask(base.Task):
         self.gripper_command = 0.0
         self.block_xy = np.zeros(2)
         self.sheet_xy = np.zeros(2)
+        self.ghosts: tuple[Distractor, ...] = ()  # placed by place_ghosts; shown only by render(ghosts=True)
         self._ids: Optional[dict] = None
         self.renderer = None  # a mujoco.Renderer, set by the environment that owns the physics
+        self._ghost_option = mj.MjvOption()
+        self._ghost_option.geomgroup[ghosts.GROUP] = 1
 
     # --- episode set-up -------------------------------------------------------------------
     def initialize_episode(self, physics) -> None:
@@ -93,17 +97,14 @@ class IiwaTask(base.Task):
         m.vis.headlight.diffuse[:] = ids["head_diffuse"] * s.light_scale
         m.vis.headlight.ambient[:] = ids["head_ambient"] * s.light_scale
         m.geom_rgba[ids["table"]] = s.table_rgba
-        free = {shape: [slot for slot in ids["distractors"] if slot[1] == shape] for shape in ("box", "cylinder", "sphere")}
-        used = set()
-        for dist in s.distractors:
-            geom, _, mocap = free[dist.shape].pop(0)
-            used.add(geom)
-            _set_size(m, geom, dist.shape, dist.size)
-            m.geom_rgba[geom] = dist.rgba
-            d.mocap_pos[mocap] = [dist.pos[0], dist.pos[1], dist.half_height()]
-        for k, (geom, _, mocap) in enumerate(ids["distractors"]):
-            if geom not in used:
-                d.mocap_pos[mocap] = [-0.6 - 0.1 * k, 0.0, scene.PARK_Z]
+        _place(m, d, ids["distractors"], s.distractors, "situation.distractors")
+        self.place_ghosts(physics)
+
+    def place_ghosts(self, physics) -> None:
+        """Move the ghost pool to `self.ghosts` (the rest parked). Mocap positions without contact:
+        the next render shows them, the physics is not changed."""
+        _place(physics.model, physics.data, self._lookup(physics)["ghosts"], self.ghosts, "ghosts")
+        mj.mj_kinematics(physics.model.ptr, physics.data.ptr)
 
     def _lookup(self, physics) -> dict:
         if self._ids is None:
@@ -126,6 +127,10 @@ class IiwaTask(base.Task):
                 "distractors": [
                     (m.name2id(n, "geom"), shape, m.body_mocapid[m.name2id(n, "body")])
                     for n, shape in scene.distractor_names()
+                ],
+                "ghosts": [
+                    (m.name2id(n, "geom"), shape, m.body_mocapid[m.name2id(n, "body")])
+                    for n, shape in scene.ghost_names()
                 ],
             }
             if self.spec.with_sheet:
@@ -153,10 +158,12 @@ class IiwaTask(base.Task):
         q = physics.data.qpos[self._lookup(physics)["arm_q"]]
         return np.concatenate([q, [self.gripper_command]]).astype(np.float32)
 
-    def render(self, physics) -> np.ndarray:
-        """The front camera's RGB frame. One mujoco.Renderer per physics; never Physics.render
-        in the same process (dm_control's context then returns garbage)."""
-        self.renderer.update_scene(physics.data.ptr, camera=scene.CAMERA)
+    def render(self, physics, ghosts: bool = False) -> np.ndarray:
+        """The front camera's RGB frame, with the ghosts when asked (a demo's input frame). One
+        mujoco.Renderer per physics; never Physics.render in the same process (dm_control's
+        context then returns garbage)."""
+        option = self._ghost_option if ghosts else None
+        self.renderer.update_scene(physics.data.ptr, camera=scene.CAMERA, scene_option=option)
         return self.renderer.render().copy()
 
     def get_observation(self, physics) -> dict:
@@ -194,6 +201,23 @@ class IiwaTask(base.Task):
         resting = lifted < layout.RESTING_M
         return bool(layout.on_sheet(block[:2], self.sheet_xy) and resting and not self.grasped(physics)
                     and self.gripper_command < 0.5)
+
+
+def _place(m, d, slots: list, objects: tuple[Distractor, ...], what: str) -> None:
+    """Put `objects` into the pool's free `slots` of their shape; park the rest under the table."""
+    free = {shape: [slot for slot in slots if slot[1] == shape] for shape in ("box", "cylinder", "sphere")}
+    used = set()
+    for obj in objects:
+        if not free[obj.shape]:
+            raise ValueError(f"{what}: more of shape {obj.shape!r} than the scene holds ({sum(s[1] == obj.shape for s in slots)})")
+        geom, _, mocap = free[obj.shape].pop(0)
+        used.add(geom)
+        _set_size(m, geom, obj.shape, obj.size)
+        m.geom_rgba[geom] = obj.rgba
+        d.mocap_pos[mocap] = [obj.pos[0], obj.pos[1], obj.half_height()]
+    for k, (geom, _, mocap) in enumerate(slots):
+        if geom not in used:
+            d.mocap_pos[mocap] = [-0.6 - 0.1 * k, 0.0, scene.PARK_Z]
 
 
 def _set_size(m, geom: int, shape: str, size) -> None:
