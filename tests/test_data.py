@@ -383,3 +383,77 @@ def test_data_seed_picks_the_demos_and_leaves_the_training_seed_and_old_keys_alo
     assert shared.seed == 2 and "seed=3" in stages.collect_command(shared, Path("d"))
     with pytest.raises(specs.ConfigError, match="data_seed='x' must be an integer"):
         specs.collect_spec(compose_cfg("train", [*base, "data_seed=x"]))
+
+
+def test_ghosts_show_in_the_input_views_only_and_leave_physics_frames_and_old_key_alone(compose_cfg):
+    """task.demos.ghosts: each of a demo's views shows ghosts of its own draw (yellow-ish or any
+    colour), the clean frames, joints and positions are the ghost-free demo's byte for byte, the
+    draws repeat for a seed, and without the option the key is unchanged."""
+    from spanexp.data.collect import record_episode
+    from spanexp.pipeline import specs
+
+    base = ["task=picking", "task.demos.positions=[C]", "task.demos.per_position=1", "task.episode_steps=12"]
+    plain_spec = specs.collect_spec(compose_cfg("collect", base))
+    spec = specs.collect_spec(compose_cfg("collect", [*base, "task.demos.ghosts=6", "task.demos.ghost_views=3"]))
+    assert not {"ghosts", "ghost_views"} & set(plain_spec.key())
+    assert spec.key()["ghosts"] == 6 and spec.key()["ghost_views"] == 3
+    assert plain_spec.key() == specs.collect_spec(compose_cfg("collect", [*base, "task.demos.ghosts=null",
+                                                                          "task.demos.ghost_views=4"])).key()
+    trial = spec.trials()[0]
+    plain, ghosted = record_episode(plain_spec, 0, trial), record_episode(spec, 0, trial)
+    for name in ("targets", "block_pos", "hand_pos"):
+        np.testing.assert_array_equal(plain.extras[name], ghosted.extras[name])
+    np.testing.assert_array_equal(plain.images, ghosted.images)
+    np.testing.assert_array_equal(plain.joints, ghosted.joints)
+    views = ghosted.extras["ghost_images"]
+    assert views.shape == (3, *plain.images.shape) and "ghost_images" not in plain.extras
+    drawn = ghosted.meta["ghosts"]
+    assert len(drawn) == 3 and "ghosts" not in plain.meta
+    changed = (views != plain.images[None]).any(axis=-1)           # [views, T, H, W]
+    for view, ghosts in zip(changed, drawn):
+        assert view.any() == bool(ghosts)                          # a view shows something exactly when it drew ghosts
+        for g in ghosts:                                           # away from the block, on the visible table
+            assert 0.28 <= g["pos"][0] <= 0.74 and abs(g["pos"][1]) <= 0.30
+            assert abs(g["pos"][1] - trial.block.offset) > 0.0475 or abs(g["pos"][0] - 0.5) > 0.016 + 0.03
+    assert sum(map(len, drawn)) > 0
+    np.testing.assert_array_equal(record_episode(spec, 0, trial).extras["ghost_images"], views)  # same seed, same views
+    for bad, needle in (("task.demos.ghosts=9", r"ghosts=9: give a whole number in \[0, 8\]"),
+                        ("task.demos.ghosts=2.5", "ghosts=2.5"), ("task.demos.ghost_views=0", r"ghost_views=0")):
+        with pytest.raises(specs.ConfigError, match=needle):
+            specs.collect_spec(compose_cfg("collect", [*base, bad]))
+
+
+def test_a_training_batch_with_ghosts_reads_a_view_and_predicts_the_clean_frames(compose_cfg, tmp_path):
+    """With ghosts the datamodule hands training batches (clean frames, joints, views) and validation
+    the clean frames only; the module reads one view per sequence and the loss differs from the clean
+    inputs' loss by the views alone."""
+    import torch
+
+    from spanexp.data.datamodule import EpisodeDataModule
+    from spanexp.models.registry import build_module
+    from spanexp.pipeline import stages
+
+    cfg = compose_cfg("collect", ["task=picking", "task.demos.positions=[A,C]", "task.demos.per_position=1",
+                                  "task.episode_steps=12", "task.demos.ghosts=4", "task.demos.ghost_views=2",
+                                  "preview=false"])
+    data = stages.collect_stage(cfg, progress=False)
+    assert data.ghost_images().shape == (2, 2, 12, 64, 64, 3)
+    dm = EpisodeDataModule(str(data.root), batch_size=2, val_episodes=1, seed=0, augmentation={})
+    dm.setup()
+    train_batch = next(iter(dm.train_dataloader()))
+    assert len(train_batch) == 3 and train_batch[2].shape == (1, 2, 12, 64, 64, 3)
+    shown = (train_batch[2] != train_batch[0][:, None]).sum((0, 2, 3, 4, 5))   # pixels each view changes
+    assert shown.max() > 100
+    busiest = int(shown.argmax())
+    assert len(next(iter(dm.val_dataloader()))) == 2
+    from omegaconf import OmegaConf
+
+    module = build_module(OmegaConf.to_container(compose_cfg("train", ["task=picking"]).model, resolve=True))
+    module.set_bounds(dm.bounds)
+    torch.manual_seed(0)
+    with_views = module.training_loss((*train_batch[:2], train_batch[2][:, busiest:busiest + 1]))[0]
+    torch.manual_seed(0)
+    clean = module.training_loss(train_batch[:2])[0]
+    torch.manual_seed(0)
+    as_input = module.training_loss((train_batch[0], train_batch[1], train_batch[0][:, None]))[0]
+    assert torch.isclose(clean, as_input) and not torch.isclose(clean, with_views)

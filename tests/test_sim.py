@@ -149,3 +149,29 @@ def test_same_position_same_ik_branch(envs):
         finals.append(np.array([expert.act(k) for k in range(60)]))
     spread = np.ptp(np.stack(finals), axis=0)[:, :7].max()
     assert spread < 0.3  # variation, but no branch flips (a flip is ~pi)
+
+
+def test_ghosts_are_seen_only_when_asked_and_touch_nothing(envs):
+    """A ghost (sim/ghosts.py) standing in the block shows only in render(ghosts=True); the plain frame
+    is the ghost-free one and the block is not pushed out of it."""
+    from spanexp.sim.situation import Distractor
+
+    env = envs("picking", Situation())
+    trial = default_trial(env.spec, "C")
+
+    def run(ghosts):
+        env.task.ghosts = ghosts
+        ts = env.reset(trial, seed=0)
+        for _ in range(5):
+            ts = env.step(np.concatenate([env.task.joints(env.physics)[:7], [0.0]]))
+        shown = env.task.render(env.physics, ghosts=True)
+        env.task.ghosts = ()
+        return ts.observation["image"], shown, env.ground_truth()["block"]
+
+    plain, plain_shown, plain_block = run(())
+    ghost = Distractor("box", (0.1, 0.2, 0.9, 1.0), (layout.BLOCK_ROW_X, 0.0), (0.03, 0.03, 0.03))
+    image, shown, block = run((ghost,))
+    np.testing.assert_array_equal(plain, image)
+    np.testing.assert_array_equal(plain, plain_shown)            # no ghosts placed: nothing to show
+    assert (shown != image).any(axis=-1).sum() > 20              # the blue box hides the block's middle
+    np.testing.assert_array_equal(plain_block, block)            # no contact: the block is where it was
