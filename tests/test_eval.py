@@ -101,6 +101,13 @@ def test_model_job_is_cached_and_trains_once_over_situations(compose_cfg, tmp_pa
     assert [r["offset"] for r in rows] == [-0.09, 0.0, 0.09]
     assert rows[0]["expert@40"] < rows[1]["expert@40"] < rows[2]["expert@40"]
     assert all(np.isfinite(r["model@40"]) and np.isfinite(r["tf@40"]) for r in rows)
+    # the scan: session 34's 14 places and shapes, one object each, block points only
+    from spanexp.eval.scan import scan_places, scan_table
+
+    *places, found = scan_table(Path(r1["checkpoint"]), pairs=("C",), until=3)
+    assert [(r["shape"], r["pos"]) for r in places] == [(p.shape, p.pos) for p in scan_places()] and len(places) == 14
+    assert [p.shape for p in scan_places()][:4] == ["sphere", "sphere", "cylinder", "cylinder"]
+    assert all(np.isfinite(r["shift_px"]) and r["shift_px"] >= 0 for r in places) and set(found["block_points"]) == {"C"}
     _check_fine_tuning_from(Path(r1["checkpoint"]), compose_cfg)  # the same training as a fine-tuning's start
 
 
@@ -165,6 +172,8 @@ def test_place_stage_probe_reads_the_expert_and_a_model(compose_cfg, capsys):
     assert "has no distractors" in capsys.readouterr().out
     assert probe([str(ckpt), "--situation", "obstacles", "--each-distractor"]) == 2
     assert "goes with --point-shift" in capsys.readouterr().out
+    assert probe([str(ckpt), "--scan"]) == 2
+    assert "for picking models" in capsys.readouterr().out
     # the sheet-swap probe: one unswapped trial per pair, then one per other place and start step
     from spanexp.eval.sheet_swap import sheet_swap_table
 

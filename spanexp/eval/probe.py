@@ -52,6 +52,12 @@ averages to a place between them.
 
     python -m spanexp.eval.probe <ckpt> --point-shift 10 --situation obstacles --each-distractor --pairs BC CC
 
+`--scan` sets a yellow sphere or cylinder alone at each of 14 places off the block row (session
+34's scan) and prints, per place, the largest shift of a point that reads the block
+(`spanexp/eval/scan.py`).
+
+    python -m spanexp.eval.probe <ckpt> --scan [--point-shift 45] [--scan-threshold 10]
+
 `--sheet-swap 0 35 50` asks whether a pick-and-place net aims by its sheet point: from each
 given step on, the points that read the sheet are moved to where the net sees a sheet at
 another place (`--to`, default A C E), and it prints where the hand let go
@@ -344,6 +350,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--each-distractor", action="store_true",
                         help="with --point-shift: one table per distractor of --situation, that object alone in the "
                              "scene (same table and light), to tell which object pulls a point")
+    parser.add_argument("--scan", action="store_true",
+                        help="picking: a yellow sphere or cylinder alone at each of 14 places off the block row; the "
+                             "largest shift of a block point per place over --point-shift steps (45) "
+                             "(spanexp/eval/scan.py)")
+    parser.add_argument("--scan-threshold", type=float, default=10.0, metavar="PX",
+                        help="with --scan: a place counts as pulling when it moves a block point more than this")
     parser.add_argument("--sheet-swap", type=int, nargs="+", metavar="STEP",
                         help="pick_place: from these steps on, move the sheet's attention points to another place")
     parser.add_argument("--to", nargs="+", default=["A", "C", "E"], help="with --sheet-swap: the places the points are moved to")
@@ -362,6 +374,8 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     place = _task_name(args.ckpt) == "pick_place"
     default_pairs = ["AA", "AC", "AE", "CA", "CC", "CE", "EA", "EC", "EE"] if place else ["A", "B", "C", "D", "E"]
+    if args.scan:
+        return _print_scan(args)
     if args.each_distractor and args.point_shift is None:
         print("error: --each-distractor goes with --point-shift STEPS (e.g. --point-shift 45 --situation obstacles)")
         return 2
@@ -403,6 +417,23 @@ def main(argv: list[str] | None = None) -> int:
         vals = [f"{r['offset']:+.3f}", str(int(r["success"]))] + [f"{r[c]:+.3f}" for c in cols]
         print("  ".join(f"{v:>10}" for v in vals))
     print(f"success: {sum(r['success'] for r in rows)}/{len(rows)}")
+    return 0
+
+
+def _print_scan(args) -> int:
+    from .scan import print_scan, scan_table
+
+    steps = 45 if args.point_shift is None else args.point_shift
+    if not 1 <= steps <= 100 or args.situation != "default" or args.each_distractor:
+        print("error: --scan takes --point-shift STEPS in [1, 100] (45 when left out) and builds its own scenes: "
+              "leave out --situation and --each-distractor")
+        return 2
+    try:
+        rows = scan_table(args.ckpt, tuple(p.upper() for p in args.pairs or "ABCDE"), until=steps)
+    except ValueError as err:
+        print(f"error: {err}")
+        return 2
+    print_scan(rows, args.scan_threshold)
     return 0
 
 
