@@ -19,5 +19,7 @@ demos:
     tau: 8                  # development seeds (B+D 45/60 against 30/60; results/README.md, session 9);
     calm_steps: 6           # task.demos.perturbation.std=0 gives the clean demos (and their cache keys) back
   ghosts: 0                 # per view, U{0..n} objects rendered into a demo's input frames only, never into its targets
-                            # (sim/ghosts.py; our choice, under development: results/README.md, session 35; 0 = off)
+                            # (sim/ghosts.py; our choice; 0 = off). With 3, at three development seeds the obstacles cost
+                            # 0-2 points (controls: 18, 12, -4), but the four scenes' mean moved +5.5 / +4.5 / -5.0, so by
+                            # its rule not adopted (results/README.md, session 35)
   ghost_views: 8            # with ghosts: renders of each demo, each with ghosts of its own draw; a batch reads one
