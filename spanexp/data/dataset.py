@@ -67,7 +67,6 @@ class Dataset:
             raise ValueError(f"{self.root}: episodes have different lengths {sorted(steps)}; models need equal T")
         return np.stack([e.images for e in eps]), np.stack([e.joints for e in eps])
 
-
     def ghost_images(self, indices: Optional[list[int]] = None) -> Optional[np.ndarray]:
         """The input frames with ghosts [N, views, T, H, W, 3] uint8 (sim/ghosts.py), or None when
         the demos were recorded without them."""
@@ -82,7 +81,7 @@ class Dataset:
                 raise ep.CorruptArtefact(f"{self.root / self.entries[i]['file']}: the manifest says the demos have "
                                          f"ghosts, this episode has no ghost frames [views, T, H, W, 3] of its images' shape. "
                                          f"Rebuild it with: {self.rebuild_hint()}")
-            frames.append(e.extras["ghost_images"])
+            frames.append(g)
         return np.stack(frames)
 
 
