@@ -199,7 +199,7 @@ class EpisodeDataModule(L.LightningDataModule):
                              f"{self.expect_joint_dim} (task.joint_dim): use a dataset of this task")
         if self.expect_task and data.task not in (self.expect_task, "imported"):
             raise ValueError(f"dataset {data.root} was recorded for task={data.task}, not {self.expect_task}")
-        images, joints = data.arrays()
+        images, joints, ghosts = data.arrays_with_ghosts()
         train_idx, val_idx = split_episodes(len(data), self.val_episodes, self.seed)
         if self.bounds is None:
             self.bounds = fit_bounds(joints[train_idx])
@@ -208,7 +208,6 @@ class EpisodeDataModule(L.LightningDataModule):
         norm = normalize(joints, self.bounds).astype(np.float32)
         images_t = torch.from_numpy(images)  # uint8 [N, T, H, W, 3]; converted per batch
         joints_t = torch.from_numpy(norm)
-        ghosts = data.ghost_images()
         # with ghosts a training batch is (targets, joints, input views): the net reads frames with
         # them and predicts the frames without; validation reads the clean frames as before
         train = (images_t[train_idx], joints_t[train_idx]) + (

@@ -60,29 +60,32 @@ class Dataset:
 
     def arrays(self, indices: Optional[list[int]] = None) -> tuple[np.ndarray, np.ndarray]:
         """Stack episodes into images [N, T, H, W, 3] uint8 and joints [N, T, D] float32."""
-        idx = range(len(self)) if indices is None else indices
+        images, joints, _ = self.arrays_with_ghosts(indices, ghosts=False)
+        return images, joints
+
+    def arrays_with_ghosts(self, indices: Optional[list[int]] = None, ghosts: bool = True
+                           ) -> tuple[np.ndarray, np.ndarray, Optional[np.ndarray]]:
+        """`arrays()` and, read from the same files, the input frames with ghosts [N, views, T, H,
+        W, 3] uint8 (sim/ghosts.py); None when the demos were recorded without them (or not asked)."""
+        idx = list(range(len(self)) if indices is None else indices)
         eps = [self.episode(i) for i in idx]
         steps = {e.steps for e in eps}
         if len(steps) > 1:
             raise ValueError(f"{self.root}: episodes have different lengths {sorted(steps)}; models need equal T")
-        return np.stack([e.images for e in eps]), np.stack([e.joints for e in eps])
-
-    def ghost_images(self, indices: Optional[list[int]] = None) -> Optional[np.ndarray]:
-        """The input frames with ghosts [N, views, T, H, W, 3] uint8 (sim/ghosts.py), or None when
-        the demos were recorded without them."""
-        if not self.manifest.get("spec", {}).get("ghosts"):
-            return None
-        idx = range(len(self)) if indices is None else indices
-        frames = []
-        for i in idx:
-            e = self.episode(i)
+        images, joints = np.stack([e.images for e in eps]), np.stack([e.joints for e in eps])
+        if not (ghosts and self.manifest.get("spec", {}).get("ghosts")):
+            return images, joints, None
+        for i, e in zip(idx, eps):
             g = e.extras.get("ghost_images")
             if g is None or g.ndim != 5 or g.shape[1:] != e.images.shape:
                 raise ep.CorruptArtefact(f"{self.root / self.entries[i]['file']}: the manifest says the demos have "
                                          f"ghosts, this episode has no ghost frames [views, T, H, W, 3] of its images' shape. "
                                          f"Rebuild it with: {self.rebuild_hint()}")
-            frames.append(g)
-        return np.stack(frames)
+        return images, joints, np.stack([e.extras["ghost_images"] for e in eps])
+
+    def ghost_images(self, indices: Optional[list[int]] = None) -> Optional[np.ndarray]:
+        """The input frames with ghosts alone (see `arrays_with_ghosts`)."""
+        return self.arrays_with_ghosts(indices)[2]
 
 
 def is_complete(root: str | os.PathLike) -> bool:

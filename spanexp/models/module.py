@@ -173,10 +173,7 @@ class SequenceModule(L.LightningModule):
             views = batch[2]
             pick = torch.randint(0, views.shape[1], (views.shape[0],), device=views.device)
             inputs = to_model_images(views[torch.arange(views.shape[0], device=views.device), pick])
-        if self.augmentation is not None:
-            noisy = self.augmentation.apply(inputs, joints)
-        else:
-            noisy = (inputs, joints) if len(batch) > 2 else None
+        noisy = self.augmentation.apply(inputs, joints) if self.augmentation is not None else (inputs, joints)
         loss, terms, _ = self.compute_loss(images, joints, noisy)
         return loss, terms, images.shape[0]
 

@@ -11,11 +11,10 @@ from typing import Any, Mapping, Optional
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
-from ..data.collect import MAX_GHOST_VIEWS, CollectSpec
+from ..data.collect import CollectSpec
 from ..models import precision
 from ..sim import layout
 from ..sim.expert import ExpertConfig
-from ..sim.ghosts import MAX_GHOSTS
 from ..sim.perturbation import PerturbationConfig
 from ..sim.situation import Situation, make_situation, parse_rgba
 from ..sim.tasks import TaskSpec
@@ -119,24 +118,14 @@ def collect_spec(cfg: DictConfig) -> CollectSpec:
     per = int(demos.per_position)
     if per < 1:
         raise ConfigError(f"task.demos.per_position={per}: record at least 1 demo per position")
-    return CollectSpec(spec, situation(cfg[demo_situation_key(cfg)]), tuple(blocks), tuple(places), per, data_seed(cfg),
-                       expert(cfg.expert), perturbation(demos.get("perturbation")),
-                       table_colours(demos.get("table_colours")), block_spread(demos.get("block_spread"), spec),
-                       sheet_spread(demos.get("sheet_spread"), spec), *demo_ghosts(demos))
-
-
-def demo_ghosts(demos: Mapping[str, Any]) -> tuple[int, int]:
-    """`task.demos.ghosts` (null / absent / 0 = off: at most this many ghosts per view, sim/ghosts.py)
-    and `task.demos.ghost_views` (renders per demo, 8 when absent)."""
-    out = []
-    for name, default, lo, hi in (("ghosts", 0, 0, sum(MAX_GHOSTS.values())), ("ghost_views", 8, 1, MAX_GHOST_VIEWS)):
-        value = demos.get(name)
-        value = default if value is None else value
-        if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:
-            raise ConfigError(f"task.demos.{name}={value!r}: give a whole number in [{lo}, {hi}]"
-                              + (" (0 or null: none)" if name == "ghosts" else ""))
-        out.append(value)
-    return out[0], out[1]
+    args = (spec, situation(cfg[demo_situation_key(cfg)]), tuple(blocks), tuple(places), per, data_seed(cfg),
+            expert(cfg.expert), perturbation(demos.get("perturbation")), table_colours(demos.get("table_colours")),
+            block_spread(demos.get("block_spread"), spec), sheet_spread(demos.get("sheet_spread"), spec))
+    ghosts = {k: demos[k] for k in ("ghosts", "ghost_views") if demos.get(k) is not None}  # null: off, 8 views
+    try:  # CollectSpec checks the ghosts
+        return CollectSpec(*args, **ghosts)
+    except ValueError as err:
+        raise ConfigError(str(err)) from None
 
 
 def data_seed(cfg: DictConfig) -> int:

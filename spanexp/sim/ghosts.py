@@ -33,8 +33,6 @@ _TRIES = 200
 def draw_ghosts(rng: np.random.Generator, n: int, keep_clear: list[tuple[float, float, float, float]]) -> tuple[Distractor, ...]:
     """U{0..n} ghosts of random shape, size, colour and place. `keep_clear` holds rectangles
     (x, y, half-x, half-y) that no ghost may come within CLEARANCE of (the block, the sheet)."""
-    if not 0 <= n <= sum(MAX_GHOSTS.values()):
-        raise ValueError(f"task.demos.ghosts={n}: give a whole number in [0, {sum(MAX_GHOSTS.values())}]")
     count = int(rng.integers(0, n + 1))
     left = dict(MAX_GHOSTS)
     placed: list[Distractor] = []

@@ -98,11 +98,11 @@ class IiwaTask(base.Task):
         m.vis.headlight.ambient[:] = ids["head_ambient"] * s.light_scale
         m.geom_rgba[ids["table"]] = s.table_rgba
         _place(m, d, ids["distractors"], s.distractors, "situation.distractors")
-        self.place_ghosts(physics)
+        _place(m, d, ids["ghosts"], self.ghosts, "ghosts")  # the reset's forward() moves them
 
     def place_ghosts(self, physics) -> None:
-        """Move the ghost pool to `self.ghosts` (the rest parked). Mocap positions without contact:
-        the next render shows them, the physics is not changed."""
+        """Move the ghost pool to `self.ghosts` mid-episode (the rest parked). Mocap bodies without
+        contact: the kinematics moves them for the next render, the physics is not changed."""
         _place(physics.model, physics.data, self._lookup(physics)["ghosts"], self.ghosts, "ghosts")
         mj.mj_kinematics(physics.model.ptr, physics.data.ptr)
 
@@ -124,14 +124,8 @@ class IiwaTask(base.Task):
                 "light_ambient": m.light_ambient[light].copy(),
                 "head_diffuse": m.vis.headlight.diffuse.copy(),
                 "head_ambient": m.vis.headlight.ambient.copy(),
-                "distractors": [
-                    (m.name2id(n, "geom"), shape, m.body_mocapid[m.name2id(n, "body")])
-                    for n, shape in scene.distractor_names()
-                ],
-                "ghosts": [
-                    (m.name2id(n, "geom"), shape, m.body_mocapid[m.name2id(n, "body")])
-                    for n, shape in scene.ghost_names()
-                ],
+                "distractors": _slots(m, scene.distractor_names()),
+                "ghosts": _slots(m, scene.ghost_names()),
             }
             if self.spec.with_sheet:
                 self._ids["sheet_mocap"] = m.body_mocapid[m.name2id("sheet", "body")]
@@ -201,6 +195,11 @@ class IiwaTask(base.Task):
         resting = lifted < layout.RESTING_M
         return bool(layout.on_sheet(block[:2], self.sheet_xy) and resting and not self.grasped(physics)
                     and self.gripper_command < 0.5)
+
+
+def _slots(m, names: list[tuple[str, str]]) -> list[tuple[int, str, int]]:
+    """(geom id, shape, mocap id) of each pool body."""
+    return [(m.name2id(n, "geom"), shape, m.body_mocapid[m.name2id(n, "body")]) for n, shape in names]
 
 
 def _place(m, d, slots: list, objects: tuple[Distractor, ...], what: str) -> None:
