@@ -45,6 +45,8 @@ demos:
   # no wander (perturbation.std): picking's wandering demos (std 0.03) did worse here at 150 and 300 epochs at both development
   # seeds (300: seed 0 failed, seed 1 65/63/69/45 -> 57/59/48/5%; results/README.md, sessions 7 and 10)
   ghosts: 0                 # per view, U{0..n} objects rendered into a demo's input frames only (sim/ghosts.py; 0 = off)
+                            # With 3 at development seed 0 the net no longer aimed at the sheet: 15.1% over the four
+                            # scenes against 48.5 (results/README.md, session 36), so off.
   ghost_views: 8            # with ghosts: renders of each demo, each with ghosts of its own draw
   perturbation:
     grasp_offset: [0.0, 0.03, 0.012]   # half-ranges (m, x y z): each demo grips the block up to +-3 cm along it and
