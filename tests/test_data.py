@@ -417,10 +417,35 @@ def test_ghosts_show_in_the_input_views_only_and_leave_physics_frames_and_old_ke
             assert abs(g["pos"][1] - trial.block.offset) > 0.0475 or abs(g["pos"][0] - 0.5) > 0.016 + 0.03
     assert sum(map(len, drawn)) > 0
     np.testing.assert_array_equal(record_episode(spec, 0, trial).extras["ghost_images"], views)  # same seed, same views
+    assert spec.key() == specs.collect_spec(compose_cfg("collect", [*base, "task.demos.ghosts=6", "task.demos.ghost_views=3",
+                                                                    "task.demos.ghost_block_share=0.5"])).key()
     for bad, needle in (("task.demos.ghosts=9", r"ghosts=9: give a whole number in \[0, 8\]"),
-                        ("task.demos.ghosts=2.5", "ghosts=2.5"), ("task.demos.ghost_views=0", r"ghost_views=0")):
+                        ("task.demos.ghosts=2.5", "ghosts=2.5"), ("task.demos.ghost_views=0", r"ghost_views=0"),
+                        ("task.demos.ghost_block_share=1.5", r"ghost_block_share=1.5: give a probability in \[0, 1\]"),
+                        ("task.demos.ghost_block_share=true", r"ghost_block_share=True")):
         with pytest.raises(specs.ConfigError, match=needle):
             specs.collect_spec(compose_cfg("collect", [*base, bad]))
+
+
+def test_ghost_block_share_one_draws_only_block_coloured_ghosts_and_names_its_own_dataset(compose_cfg):
+    """task.demos.ghost_block_share=1: every ghost is within the jitter of the block's yellow, so
+    none can pass for the blue sheet; at 0 some are far from it; a share other than 0.5 enters the key."""
+    from spanexp.pipeline import specs
+    from spanexp.sim import ghosts
+
+    base = ["task=pick_place", "task.demos.positions=[C]", "task.demos.places=[C]", "task.demos.per_position=1",
+            "task.demos.ghosts=6", "task.demos.ghost_views=8"]
+    spec = specs.collect_spec(compose_cfg("collect", [*base, "task.demos.ghost_block_share=1"]))
+    mixed = specs.collect_spec(compose_cfg("collect", base))
+    assert spec.key()["ghost_block_share"] == 1 and "ghost_block_share" not in mixed.key()
+    drawn = [g for view in spec.ghosts_of(0, spec.trials()[0]) for g in view]
+    assert len(drawn) > 5
+    yellow = np.asarray(ghosts.BLOCK_RGB)
+    assert all(np.abs(np.asarray(g.rgba[:3]) - yellow).max() <= ghosts.COLOUR_JITTER + 1e-9 for g in drawn)
+    spec0 = specs.collect_spec(compose_cfg("collect", [*base, "task.demos.ghost_block_share=0"]))
+    far = [np.abs(np.asarray(g.rgba[:3]) - yellow).max() > ghosts.COLOUR_JITTER
+           for view in spec0.ghosts_of(0, spec0.trials()[0]) for g in view]
+    assert all(far) and far
 
 
 def test_a_training_batch_with_ghosts_reads_a_view_and_predicts_the_clean_frames(compose_cfg, tmp_path):

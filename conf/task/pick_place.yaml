@@ -48,6 +48,8 @@ demos:
                             # With 3 at development seed 0 the net no longer aimed at the sheet: 15.1% over the four
                             # scenes against 48.5 (results/README.md, session 36), so off.
   ghost_views: 8            # with ghosts: renders of each demo, each with ghosts of its own draw
+  ghost_block_share: 0.5    # with ghosts: the chance a ghost is block-coloured, else any colour (1 = none can look
+                            # like the blue sheet)
   perturbation:
     grasp_offset: [0.0, 0.03, 0.012]   # half-ranges (m, x y z): each demo grips the block up to +-3 cm along it and
                           # +-1.2 cm in height, and the expert centres the block, not the hand, on the sheet (our choice;

@@ -23,3 +23,5 @@ demos:
                             # 0-2 points (controls: 18, 12, -4), but the four scenes' mean moved +5.5 / +4.5 / -5.0, so by
                             # its rule not adopted (results/README.md, session 35)
   ghost_views: 8            # with ghosts: renders of each demo, each with ghosts of its own draw; a batch reads one
+  ghost_block_share: 0.5    # with ghosts: the chance a ghost is block-coloured, else any colour (1 = none can look
+                            # like the blue sheet)

@@ -45,12 +45,17 @@ class CollectSpec:
     sheet_spread: float = 0.0  # pick_place: demo i's sheet moves along the line by its own U(-s, s) m (0 = off)
     ghosts: int = 0  # demo i's input frames also show U{0..n} ghosts (sim/ghosts.py), its targets not (0 = off)
     ghost_views: int = 8  # with ghosts: this many renders of each demo, each with ghosts of its own draw
+    ghost_block_share: float = 0.5  # with ghosts: the chance that a ghost is block-coloured (else any colour)
 
     def __post_init__(self) -> None:
         for name, lo, hi in (("ghosts", 0, sum(ghosts.MAX_GHOSTS.values())), ("ghost_views", 1, MAX_GHOST_VIEWS)):
             n = getattr(self, name)
             if not (isinstance(n, int) and not isinstance(n, bool) and lo <= n <= hi):
                 raise ValueError(f"task.demos.{name}={n!r}: give a whole number in [{lo}, {hi}]")
+        share = self.ghost_block_share
+        if isinstance(share, bool) or not isinstance(share, (int, float)) or not 0.0 <= share <= 1.0:
+            raise ValueError(f"task.demos.ghost_block_share={share!r}: give a probability in [0, 1] "
+                             "(1 = every ghost in the block's colour)")
 
     def trials(self) -> list[Trial]:
         blocks = layout.resolve_all(self.positions)
@@ -66,6 +71,8 @@ class CollectSpec:
         for name in OPTIONAL_FIELDS:
             if not getattr(self, name):
                 key.pop(name)
+        if not self.ghosts or self.ghost_block_share == 0.5:  # the share before it was an option
+            key.pop("ghost_block_share")
         if not self.ghosts:
             key.pop("ghost_views")
         return key
@@ -93,8 +100,8 @@ class CollectSpec:
         if trial.place is not None:
             clear.append((layout.SHEET_ROW_X, trial.place.offset, layout.SHEET_HALF[0] + margin,
                           layout.SHEET_HALF[1] + margin))
-        return [ghosts.draw_ghosts(np.random.default_rng([self.seed, index, 4, view]), self.ghosts, clear)
-                for view in range(self.ghost_views)]
+        return [ghosts.draw_ghosts(np.random.default_rng([self.seed, index, 4, view]), self.ghosts, clear,
+                                   float(self.ghost_block_share)) for view in range(self.ghost_views)]
 
     def situation_of(self, index: int) -> Situation:
         """The scene demo `index` is recorded in: the situation, on table colour index mod n. A pair's

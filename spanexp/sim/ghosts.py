@@ -4,8 +4,8 @@ A net trained on one clean scene reads a block-coloured object it has never seen
 a yellow cylinder or sphere pulls its block points (results/README.md, sessions 31 and 34), at
 places that differ from one training to the next. Flat squares pasted into the images did not
 teach it otherwise (session 31). Ghosts are real scene objects, lit, shaded and occluded by the
-arm like the block, drawn afresh for every demo: half in the block's colour, half in any colour,
-in the three shapes, anywhere on the visible table away from the block and the sheet. They have
+arm like the block, drawn afresh for every demo: a share in the block's colour (half by default),
+the rest in any colour, in the three shapes, anywhere on the visible table away from the block and the sheet. They have
 no contact (the demonstrator's arm passes through them unaware), and they sit in a MuJoCo geom
 group that the camera leaves out by default, so each step is rendered twice: with them (the
 input the net reads) and without (the frame it must predict). Evaluation never shows them.
@@ -30,9 +30,11 @@ _SIZE_LEN = {"box": 3, "cylinder": 2, "sphere": 1}
 _TRIES = 200
 
 
-def draw_ghosts(rng: np.random.Generator, n: int, keep_clear: list[tuple[float, float, float, float]]) -> tuple[Distractor, ...]:
+def draw_ghosts(rng: np.random.Generator, n: int, keep_clear: list[tuple[float, float, float, float]],
+                block_share: float = 0.5) -> tuple[Distractor, ...]:
     """U{0..n} ghosts of random shape, size, colour and place. `keep_clear` holds rectangles
-    (x, y, half-x, half-y) that no ghost may come within CLEARANCE of (the block, the sheet)."""
+    (x, y, half-x, half-y) that no ghost may come within CLEARANCE of (the block, the sheet). Each
+    ghost is block-coloured with probability `block_share`: at 1, none can pass for the blue sheet."""
     count = int(rng.integers(0, n + 1))
     left = dict(MAX_GHOSTS)
     placed: list[Distractor] = []
@@ -40,15 +42,15 @@ def draw_ghosts(rng: np.random.Generator, n: int, keep_clear: list[tuple[float, 
         shape = str(rng.choice([s for s, k in left.items() if k > 0]))
         left[shape] -= 1
         size = tuple(float(v) for v in rng.uniform(*HALF_SIZE, _SIZE_LEN[shape]))
-        ghost = Distractor(shape, _colour(rng), (0.0, 0.0), size)
+        ghost = Distractor(shape, _colour(rng, block_share), (0.0, 0.0), size)
         pos = _place(rng, ghost.footprint_radius(), keep_clear, placed)
         if pos is not None:
             placed.append(Distractor(shape, ghost.rgba, pos, size))
     return tuple(placed)
 
 
-def _colour(rng: np.random.Generator) -> tuple[float, float, float, float]:
-    if rng.random() < 0.5:
+def _colour(rng: np.random.Generator, block_share: float) -> tuple[float, float, float, float]:
+    if rng.random() < block_share:
         rgb = np.clip(np.asarray(BLOCK_RGB) + rng.uniform(-COLOUR_JITTER, COLOUR_JITTER, 3), 0.0, 1.0)
     else:
         rgb = rng.uniform(0.0, 1.0, 3)
