@@ -4,11 +4,12 @@ A net trained on one clean scene reads a block-coloured object it has never seen
 a yellow cylinder or sphere pulls its block points (results/README.md, sessions 31 and 34), at
 places that differ from one training to the next. Flat squares pasted into the images did not
 teach it otherwise (session 31). Ghosts are real scene objects, lit, shaded and occluded by the
-arm like the block, drawn afresh for every demo: a share in the block's colour (half by default),
-the rest in any colour, in the three shapes, anywhere on the visible table away from the block and the sheet. They have
-no contact (the demonstrator's arm passes through them unaware), and they sit in a MuJoCo geom
-group that the camera leaves out by default, so each step is rendered twice: with them (the
-input the net reads) and without (the frame it must predict). Evaluation never shows them.
+arm like the block, drawn afresh for every demo: a share in the block's colour (half by
+default), the rest in any colour, in the three shapes, anywhere on the visible table away from
+the block and the sheet. They have no contact (the demonstrator's arm passes through them
+unaware), and they sit in a MuJoCo geom group that the camera leaves out by default, so each step
+is rendered twice: with them (the input the net reads) and without (the frame it must predict).
+Evaluation never shows them.
 """
 from __future__ import annotations
 
