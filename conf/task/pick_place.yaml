@@ -46,7 +46,8 @@ demos:
   # seeds (300: seed 0 failed, seed 1 65/63/69/45 -> 57/59/48/5%; results/README.md, sessions 7 and 10)
   ghosts: 0                 # per view, U{0..n} objects rendered into a demo's input frames only (sim/ghosts.py; 0 = off)
                             # With 3 at development seed 0 the net no longer aimed at the sheet: 15.1% over the four
-                            # scenes against 48.5 (results/README.md, session 36), so off.
+                            # scenes against 48.5 (results/README.md, session 36), so off. In the block's colour only
+                            # (ghost_block_share: 1) 44.6: the obstacles cost nothing, the default scene 20 points (session 37).
   ghost_views: 8            # with ghosts: renders of each demo, each with ghosts of its own draw
   ghost_block_share: 0.5    # with ghosts: the chance a ghost is block-coloured, else any colour (1 = none can look
                             # like the blue sheet)
