@@ -438,6 +438,7 @@ def test_ghost_block_share_one_draws_only_block_coloured_ghosts_and_names_its_ow
     spec = specs.collect_spec(compose_cfg("collect", [*base, "task.demos.ghost_block_share=1"]))
     mixed = specs.collect_spec(compose_cfg("collect", base))
     assert spec.key()["ghost_block_share"] == 1 and "ghost_block_share" not in mixed.key()
+    assert spec.key() == specs.collect_spec(compose_cfg("collect", [*base, "task.demos.ghost_block_share=1.0"])).key()
     drawn = [g for view in spec.ghosts_of(0, spec.trials()[0]) for g in view]
     assert len(drawn) > 5
     yellow = np.asarray(ghosts.BLOCK_RGB)

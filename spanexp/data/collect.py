@@ -56,6 +56,8 @@ class CollectSpec:
         if isinstance(share, bool) or not isinstance(share, (int, float)) or not 0.0 <= share <= 1.0:
             raise ValueError(f"task.demos.ghost_block_share={share!r}: give a probability in [0, 1] "
                              "(1 = every ghost in the block's colour)")
+        # 1.0 must name the dataset that 1 does (the key is hashed as JSON)
+        object.__setattr__(self, "ghost_block_share", int(share) if float(share).is_integer() else float(share))
 
     def trials(self) -> list[Trial]:
         blocks = layout.resolve_all(self.positions)
