@@ -18,6 +18,7 @@ from tqdm import tqdm
 
 from .. import io
 from ..sim import ghosts, layout
+from ..sim.ghosts import BLOCK_SHARE  # by name: the field `ghosts` hides the module in the class body
 from ..sim.expert import Expert, ExpertConfig
 from ..sim.perturbation import JointWobble, PerturbationConfig, calm_profile
 from ..sim.situation import Situation
@@ -45,7 +46,7 @@ class CollectSpec:
     sheet_spread: float = 0.0  # pick_place: demo i's sheet moves along the line by its own U(-s, s) m (0 = off)
     ghosts: int = 0  # demo i's input frames also show U{0..n} ghosts (sim/ghosts.py), its targets not (0 = off)
     ghost_views: int = 8  # with ghosts: this many renders of each demo, each with ghosts of its own draw
-    ghost_block_share: float = 0.5  # with ghosts: the chance that a ghost is block-coloured (else any colour)
+    ghost_block_share: float = BLOCK_SHARE  # with ghosts: the chance that a ghost is block-coloured (else any colour)
 
     def __post_init__(self) -> None:
         for name, lo, hi in (("ghosts", 0, sum(ghosts.MAX_GHOSTS.values())), ("ghost_views", 1, MAX_GHOST_VIEWS)):
@@ -73,7 +74,7 @@ class CollectSpec:
         for name in OPTIONAL_FIELDS:
             if not getattr(self, name):
                 key.pop(name)
-        if not self.ghosts or self.ghost_block_share == 0.5:  # the share before it was an option
+        if not self.ghosts or self.ghost_block_share == BLOCK_SHARE:  # the share before it was an option
             key.pop("ghost_block_share")
         if not self.ghosts:
             key.pop("ghost_views")
@@ -103,7 +104,7 @@ class CollectSpec:
             clear.append((layout.SHEET_ROW_X, trial.place.offset, layout.SHEET_HALF[0] + margin,
                           layout.SHEET_HALF[1] + margin))
         return [ghosts.draw_ghosts(np.random.default_rng([self.seed, index, 4, view]), self.ghosts, clear,
-                                   float(self.ghost_block_share)) for view in range(self.ghost_views)]
+                                   self.ghost_block_share) for view in range(self.ghost_views)]
 
     def situation_of(self, index: int) -> Situation:
         """The scene demo `index` is recorded in: the situation, on table colour index mod n. A pair's

@@ -23,6 +23,7 @@ GROUP = 3  # MuJoCo geom group, hidden by default (mjv_defaultOption shows group
 MAX_GHOSTS = dict(MAX_DISTRACTORS)  # a pool of the same size as the situations' obstacles
 BLOCK_RGB = (0.95, 0.80, 0.05)  # the block's rgba in the scene (scene.py)
 COLOUR_JITTER = 0.1
+BLOCK_SHARE = 0.5  # the chance a ghost is block-coloured, unless asked otherwise
 HALF_SIZE = (0.012, 0.03)  # m, every half-size of a ghost (the block's: 16 x 47.5 x 31 mm)
 AREA_X = (0.28, 0.74)  # m, the table from just in front of the arm base to the camera's near edge
 AREA_Y = 0.30  # m, |y|: the table's width in view
@@ -32,7 +33,7 @@ _TRIES = 200
 
 
 def draw_ghosts(rng: np.random.Generator, n: int, keep_clear: list[tuple[float, float, float, float]],
-                block_share: float = 0.5) -> tuple[Distractor, ...]:
+                block_share: float = BLOCK_SHARE) -> tuple[Distractor, ...]:
     """U{0..n} ghosts of random shape, size, colour and place. `keep_clear` holds rectangles
     (x, y, half-x, half-y) that no ghost may come within CLEARANCE of (the block, the sheet). Each
     ghost is block-coloured with probability `block_share`: at 1, none can pass for the blue sheet."""
