@@ -14,6 +14,9 @@ defaults:
   - override /task: pick_place
   - _self_
 sweep_name: table3
+selection:
+  raw_rollouts: false   # the raw weights' rollouts beside the average are a diagnostic (same weights, checkpoint and
+                        # key; tests/test_eval.py): skipping them saves ~4 min of the paper run's critical path (session 39)
 hydra:
   sweeper:
     params:

@@ -257,9 +257,12 @@ def test_table_row_names_block_and_place_categories_for_pick_and_place():
     assert "t->t  90.0%  t->u  30.0%  u->t  50.0%  u->u  20.0%  all  50.0%" in row
 
 
-def test_weight_average_is_selected_and_the_raw_weights_are_kept_beside_it(compose_cfg):
+def test_weight_average_is_selected_and_the_raw_weights_are_kept_beside_it(compose_cfg, tmp_path):
+    import torch
+
     from spanexp import io
     from spanexp.pipeline.selection import SELECTED_RAW
+    from tests.conftest import compose
 
     tiny = ["task.demos.per_position=1", "trainer=smoke", "preview=false", "logger=none", "model.ema_decay=0.9",
             "selection.every_n_epochs=1", "selection.start_epoch=1", "selection.trials_per_position=1"]
@@ -273,21 +276,23 @@ def test_weight_average_is_selected_and_the_raw_weights_are_kept_beside_it(compo
     off = stages.train_key(compose_cfg("run", [*tiny[:-4], "model.ema_decay=0"]),
                            stages.collect_stage(cfg, progress=False))
     assert key == off and "ema_decay" not in key["model"]  # off keeps the keys of earlier trainings
-    # the raw weights' rollouts can be skipped; they are a diagnostic, so the training key stays the same
-    skip = compose_cfg("run", [*tiny, "selection.raw_rollouts=false", "seed=1"])
+    # the raw weights' rollouts can be skipped; they are a diagnostic: the training key, the weights and the
+    # checkpoint chosen stay the same (the same training in a second root, so the first is not its cache)
+    skip = compose("run", [*tiny, "selection.raw_rollouts=false"], tmp_path / "skip")
     final_skip = stages.train_stage(skip, progress=False)
     summary = io.read_json(final_skip.parent / "train.json")["selection"]
     assert [h["epoch"] for h in summary["history"]] == [1, 2] and "best_raw" not in summary
     assert all("success_raw" not in h for h in summary["history"]) and not (final_skip.parent / SELECTED_RAW).exists()
-    assert stages.train_key(skip, stages.collect_stage(skip, progress=False)) == stages.train_key(
-        compose_cfg("run", [*tiny, "seed=1"]), stages.collect_stage(skip, progress=False))
+    assert final_skip.parent.name == final.parent.name  # the same training key
+    for name in ["model.ckpt", "checkpoints/last.ckpt"]:
+        a, b = (torch.load(f.parent / name, weights_only=True)["state_dict"]
+                for f in (final, final_skip))
+        assert a.keys() == b.keys() and all(torch.equal(a[k], b[k]) for k in a), name
     with pytest.raises(ValueError, match="selection.raw_rollouts"):
         stages.train_stage(compose_cfg("run", [*tiny, "selection.raw_rollouts=sometimes", "seed=2"]), progress=False)
     # without selection model.ckpt holds the average, and last.ckpt the raw weights and the average
     plain = compose_cfg("run", [*tiny[:5], "selection=off"])
     final = stages.train_stage(plain, progress=False)
-    import torch
-
     from spanexp.models.registry import build_module
     from spanexp.pipeline import specs
 
