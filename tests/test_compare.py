@@ -11,11 +11,12 @@ from spanexp.eval.metrics import mcnemar_exact
 from tests.conftest import ROOT
 
 
-def _side(root: Path, ok: list[int], situation: str = "default", seeds=None, train_seed: int = 0) -> Path:
+def _side(root: Path, ok: list[int], situation: str = "default", seeds=None, train_seed: int = 0,
+          model: str = "span") -> Path:
     seeds = list(range(len(ok))) if seeds is None else seeds
     trials = [{"block_position": "ABCDE"[i % 5], "place_position": "C", "taught": "ABCDE"[i % 5] in "ACE",
                "place_taught": True, "success": bool(s), "seed": seed} for i, (s, seed) in enumerate(zip(ok, seeds))]
-    r = {"task": "pick_place", "model": "span", "situation": situation, "seed": train_seed, "trials": trials,
+    r = {"task": "pick_place", "model": model, "situation": situation, "seed": train_seed, "trials": trials,
          "success_rate": {"all": sum(ok) / len(ok)}, "config": {"eval": {"seed": 777}}}
     (root / situation).mkdir(parents=True, exist_ok=True)
     (root / situation / "result.json").write_text(json.dumps(r))
@@ -63,6 +64,27 @@ def test_sides_that_cannot_be_paired_are_refused_with_the_reason(tmp_path, capsy
         cmp.compare(cmp.load_side(base, "base"), cmp.load_side(base, "candidate"), by=["colour"])
     assert cmp.main([str(base), str(tmp_path / "empty")]) == 2
     assert "no result.json" in capsys.readouterr().err
+
+
+def test_two_runs_of_a_sweep_with_several_models_pair_model_by_model(tmp_path, capsys):
+    """Table I's jobs evaluate four models on the same layouts: --per model pairs each model's trials
+    with the same model's in the other run (two `make paper` runs), never SPAN's with a baseline's."""
+    for side, ok_span, ok_soft in [("base", [1, 1, 0, 0, 1], [0, 0, 0, 0, 0]), ("cand", [1, 1, 1, 1, 1], [0, 0, 0, 0, 1])]:
+        _side(tmp_path / side / "span", ok_span)
+        _side(tmp_path / side / "softmax", ok_soft, model="softmax_lstm")
+    with pytest.raises(cmp.CompareError, match="--per model$"):
+        cmp.load_side(tmp_path / "base", "base")
+    per = ["model"]
+    base, cand = cmp.load_side(tmp_path / "base", "base", per), cmp.load_side(tmp_path / "cand", "candidate", per)
+    t = cmp.compare(base, cand, per=per).set_index("model")
+    assert list(t.index) == ["softmax_lstm", "span", "all"] and list(t.situation[:2]) == ["default", "default"]
+    assert (t.loc["span", "n"], t.loc["span", "base_%"], t.loc["span", "candidate_%"]) == (5, 60.0, 100.0)
+    assert (t.loc["softmax_lstm", "only_base"], t.loc["softmax_lstm", "only_candidate"]) == (0, 1)
+    assert t.loc["all", "n"] == 10
+    assert cmp.main([str(tmp_path / "base"), str(tmp_path / "cand"), "--per", "model", "--by"]) == 0
+    assert "softmax_lstm" in capsys.readouterr().out
+    assert cmp.main([str(tmp_path / "base"), str(tmp_path / "cand"), "--per", "colour"]) == 2
+    assert "not a column to pair within" in capsys.readouterr().err
 
 
 def test_committed_table3_seeds_pair_on_the_same_trials():
