@@ -373,3 +373,34 @@ def _check_fine_tuning_from(start: Path, compose_cfg) -> None:
         specs.validate_model(compose_cfg("run", [*base, "init_ckpt=/no/such/model.ckpt"]))
     with pytest.raises(specs.ConfigError, match=r"model.net.hidden: 50 in the checkpoint, 20 here\): fine-tune with"):
         specs.validate_model(compose_cfg("run", [*base, f"init_ckpt={start}", "model.net.hidden=20"]))
+
+
+def test_init_seed_changes_the_initial_weights_alone(compose_cfg, tmp_path):
+    """init_seed splits a seed's training: at init_seed=seed the training is the seed's own bit for
+    bit (only the key differs), another init_seed gives other weights, drawing them leaves the random
+    state the batches and augmentation read untouched, and null keeps the key of earlier trainings."""
+    import random
+
+    import torch
+
+    from spanexp.pipeline import specs, train
+    from tests.conftest import compose
+
+    tiny = ["task.demos.per_position=1", "trainer=smoke", "preview=false", "logger=none", "selection=off", "seed=0"]
+    own = compose_cfg("run", tiny)
+    data = stages.collect_stage(own, progress=False)
+    assert "init_seed" not in stages.train_key(own, data)
+    assert stages.train_key(compose_cfg("run", [*tiny, "init_seed=null"]), data) == stages.train_key(own, data)
+    weights = {}
+    for name, extra in [("own", []), ("same", ["init_seed=0"]), ("other", ["init_seed=1"])]:
+        cfg = compose("run", [*tiny, *extra], tmp_path / name)
+        weights[name] = torch.load(stages.train_stage(cfg, progress=False), weights_only=True)["state_dict"]
+    assert all(torch.equal(weights["own"][k], weights["same"][k]) for k in weights["own"])
+    assert not all(torch.equal(weights["own"][k], weights["other"][k]) for k in weights["own"])
+    torch.manual_seed(5), np.random.seed(5), random.seed(5)
+    before = torch.get_rng_state(), np.random.get_state()[1].copy(), random.getstate()
+    train.initial_weights(own, 1)
+    assert torch.equal(torch.get_rng_state(), before[0]) and (np.random.get_state()[1] == before[1]).all()
+    assert random.getstate() == before[2]
+    with pytest.raises(specs.ConfigError, match="init_seed='x' must be an integer"):
+        stages.train_key(compose_cfg("run", [*tiny, "init_seed=x"]), data)

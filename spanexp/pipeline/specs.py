@@ -129,6 +129,14 @@ def collect_spec(cfg: DictConfig) -> CollectSpec:
         raise ConfigError(str(err)) from None
 
 
+def init_seed(cfg: DictConfig) -> Optional[int]:
+    """The initial weights' own seed, or None (they come from `seed`'s draw)."""
+    seed = cfg.get("init_seed")
+    if seed is not None and (not isinstance(seed, int) or isinstance(seed, bool)):
+        raise ConfigError(f"init_seed={seed!r} must be an integer, or null to draw the initial weights from seed")
+    return seed
+
+
 def data_seed(cfg: DictConfig) -> int:
     """The demos' seed: `data_seed`, or `seed` when it is null, so that training seeds can be
     compared on one demo set (a training's own draws use `seed`)."""

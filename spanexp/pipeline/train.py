@@ -116,6 +116,23 @@ def train(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progre
         return final
 
 
+def initial_weights(cfg: DictConfig, init_seed: int) -> dict[str, torch.Tensor]:
+    """The weights a module of `cfg.model` starts from under `init_seed`, drawn without touching the
+    random state the rest of the training reads: `init_seed` changes the initial weights alone, so a
+    seed's miss can be split between its initial weights and its batches, augmentation and selection."""
+    import random
+
+    py, npy = random.getstate(), np.random.get_state()
+    with torch.random.fork_rng(devices=[]):
+        torch.manual_seed(init_seed)
+        random.seed(init_seed)
+        np.random.seed(init_seed)
+        weights = build_module(specs.plain(cfg.model)).state_dict()
+    random.setstate(py)
+    np.random.set_state(npy)
+    return weights
+
+
 def _fit(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progress: bool, draw: int, seed: int,
          last_draw: bool, rule: Optional[redraw.RedrawRule], resumed: list, init: Optional[dict[str, Any]]):
     """One draw: seed, build, fit (resuming this draw's last.ckpt if there is one). `init` is
@@ -130,6 +147,8 @@ def _fit(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progres
     ModelCheckpoint = _atomic_checkpoint_class()
     L.seed_everything(seed, workers=True, verbose=False)
     module = build_module(specs.plain(cfg.model))
+    if specs.init_seed(cfg) is not None:
+        module.load_state_dict(initial_weights(cfg, specs.init_seed(cfg)))
     dm = build_datamodule(cfg, dataset, seed, bounds=init["bounds"] if init else None)
     dm.setup("fit")
     if init:  # fine-tuning: the start's weights, and its joint scale, so that they mean what they meant
