@@ -3,7 +3,8 @@
 seed: 0
 data_seed: null    # the demos' seed (null: seed); set it to train several seeds on one demo set
 init_seed: null    # the initial weights' seed alone (null: seed's draw); splits a seed's result between its initial
-                   # weights and the rest of its training (batches, augmentation, selection)
+                   # weights and the rest of its training (batches, augmentation, selection); with
+                   # selection.redraw every draw starts from these weights
 sweep_name: null   # set by the sweeps: the tracking group
 hydra:
   run:
