@@ -41,7 +41,7 @@ def load_side(root: str | Path, name: str, per: Sequence[str] = ()) -> pd.DataFr
         raise CompareError(f"{name} {root}: no result.json under it. Pass the folder an evaluation or a sweep "
                            f"wrote (e.g. runs/eval or multirun/<sweep>)")
     df = trials_frame(results)
-    for col in ("place_position", *per):
+    for col in ("place_position", *PER):  # "-" for none, so that --per can pair and group on them
         df[col] = df[col].astype(object).where(df[col].notna(), "-")
     if df.trial_seed.isna().any():
         raise CompareError(f"{name} {root}: {int(df.trial_seed.isna().sum())} trials record no layout seed, so they "

@@ -69,8 +69,9 @@ def train_key(cfg: DictConfig, dataset: ds.Dataset) -> dict:
            "selection": selection, "seed": cfg.seed}
     if cfg.get("init_ckpt") is not None:  # absent when off: the key of trainings made before the option existed
         key["init_ckpt_sha256"] = io.sha256_file(Path(str(cfg.init_ckpt)).expanduser())
-    if specs.init_seed(cfg) is not None:  # likewise
-        key["init_seed"] = specs.init_seed(cfg)
+    init_seed = specs.init_seed(cfg)
+    if init_seed is not None:  # likewise
+        key["init_seed"] = init_seed
     return key
 
 

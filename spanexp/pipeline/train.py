@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import os
+import random
 import shutil
 import sys
 from pathlib import Path
@@ -120,8 +121,6 @@ def initial_weights(cfg: DictConfig, init_seed: int) -> dict[str, torch.Tensor]:
     """The weights a module of `cfg.model` starts from under `init_seed`, drawn without touching the
     random state the rest of the training reads: `init_seed` changes the initial weights alone, so a
     seed's miss can be split between its initial weights and its batches, augmentation and selection."""
-    import random
-
     py, npy = random.getstate(), np.random.get_state()
     with torch.random.fork_rng(devices=[]):
         torch.manual_seed(init_seed)
@@ -147,8 +146,9 @@ def _fit(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progres
     ModelCheckpoint = _atomic_checkpoint_class()
     L.seed_everything(seed, workers=True, verbose=False)
     module = build_module(specs.plain(cfg.model))
-    if specs.init_seed(cfg) is not None:
-        module.load_state_dict(initial_weights(cfg, specs.init_seed(cfg)))
+    init_seed = specs.init_seed(cfg)
+    if init_seed is not None:
+        module.load_state_dict(initial_weights(cfg, init_seed))
     dm = build_datamodule(cfg, dataset, seed, bounds=init["bounds"] if init else None)
     dm.setup("fit")
     if init:  # fine-tuning: the start's weights, and its joint scale, so that they mean what they meant
