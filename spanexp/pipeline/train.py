@@ -19,7 +19,7 @@ from ..data.datamodule import EpisodeDataModule
 from ..eval.rollout import OBJECTS
 from ..models.registry import build_module
 from .selection import SELECTED, SELECTED_RAW, ClosedLoopSelection
-from . import provenance, redraw, specs, tracking
+from . import console, provenance, redraw, specs, tracking
 
 FINAL = "model.ckpt"
 
@@ -143,6 +143,7 @@ def _fit(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progres
 
     from .resume import LAST, FitClock, LastEveryEpoch, RandomState
 
+    console.quiet_lightning()
     ModelCheckpoint = _atomic_checkpoint_class()
     L.seed_everything(seed, workers=True, verbose=False)
     module = build_module(specs.plain(cfg.model))
