@@ -34,7 +34,6 @@ def quiet_lightning() -> None:
         own = logging.getLogger("lightning")
         for handler in list(own.handlers):
             own.removeHandler(handler)
-    for name in ("lightning.pytorch.utilities.rank_zero", "lightning.fabric.utilities.rank_zero"):
-        logging.getLogger(name).addFilter(_NO_ADVERT)
+    logging.getLogger("lightning.pytorch.utilities.rank_zero").addFilter(_NO_ADVERT)  # where the advert is logged
     for message in EXPECTED_WARNINGS:
         warnings.filterwarnings("ignore", message=message)
