@@ -111,7 +111,7 @@ def test_model_job_is_cached_and_trains_once_over_situations(compose_cfg, tmp_pa
     _check_fine_tuning_from(Path(r1["checkpoint"]), compose_cfg)  # the same training as a fine-tuning's start
 
 
-def test_place_stage_probe_reads_the_expert_and_a_model(compose_cfg, capsys):
+def test_place_stage_probe_reads_the_expert_and_a_model(compose_cfg, capsys, tmp_path):
     """The pick-and-place probe: the expert's replayed demo lifts the block and sets it on the
     sheet; a (barely trained) model's row is measured the same way."""
     from spanexp.eval.probe import place_stage_table
@@ -169,11 +169,14 @@ def test_place_stage_probe_reads_the_expert_and_a_model(compose_cfg, capsys):
     heads = [line for line in capsys.readouterr().out.splitlines() if line.startswith("attention points")]
     assert [h.split(" with only ")[1].split(" rgba")[0] for h in heads] == ["box", "box", "cylinder", "sphere"]
     assert probe([str(ckpt), "--point-shift", "3", "--situation", "dark", "--each-distractor"]) == 2
-    assert "has no distractors" in capsys.readouterr().out
+    assert "has no distractors" in capsys.readouterr().err
     assert probe([str(ckpt), "--situation", "obstacles", "--each-distractor"]) == 2
-    assert "goes with --point-shift" in capsys.readouterr().out
+    assert "goes with --point-shift" in capsys.readouterr().err
     assert probe([str(ckpt), "--scan"]) == 2
-    assert "for picking models" in capsys.readouterr().out
+    assert "for picking models" in capsys.readouterr().err
+    bad = tmp_path / "bad.ckpt"
+    bad.write_bytes(b"not a checkpoint")
+    assert probe([str(bad)]) == 2 and "unreadable checkpoint" in capsys.readouterr().err
     # the sheet-swap probe: one unswapped trial per pair, then one per other place and start step
     from spanexp.eval.sheet_swap import sheet_swap_table
 

@@ -69,9 +69,12 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import sys
 from pathlib import Path
 
 import numpy as np
+
+from ..io import CorruptArtefact
 
 OFFSETS = tuple(np.round(np.arange(-0.18, 0.1801, 0.03), 3))
 
@@ -336,10 +339,13 @@ def _print_handover(rows: list[dict], handovers, shift) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("ckpt", type=Path)
-    parser.add_argument("--step", type=int, nargs="+", default=[10, 30, 60])
-    parser.add_argument("--seed", type=int, default=1)
+    parser = argparse.ArgumentParser(prog="python -m spanexp.eval.probe", description=__doc__.split("\n\n")[0].replace("\n", " "),
+                                     epilog="More in the module's docstring and README.md (Commands).")
+    parser.add_argument("ckpt", type=Path, help="a model.ckpt written by spanexp-train")
+    parser.add_argument("--step", type=int, nargs="+", default=[10, 30, 60],
+                        help="picking: the steps at which the base joint's angle is printed (default: 10 30 60)")
+    parser.add_argument("--seed", type=int, default=1,
+                        help="the probe's own rollout seed (default 1; never an evaluation seed)")
     parser.add_argument("--handover", type=int, nargs="+", help="steps at which the net takes over from the expert")
     parser.add_argument("--pairs", nargs="+", help="block labels (picking, with --handover) or block+place (CE)")
     parser.add_argument("--grip-shift", type=float, nargs="+", metavar="M",
@@ -364,20 +370,24 @@ def main(argv: list[str] | None = None) -> int:
     try:
         scene = load_situation(args.situation)
     except ValueError as err:
-        print(f"error: {err}")
+        print(f"error: {err}", file=sys.stderr)
         return 2
     if not args.ckpt.is_file():
-        print(f"error: {args.ckpt} is not a file; pass a model.ckpt written by spanexp-train")
+        print(f"error: {args.ckpt} is not a file; pass a model.ckpt written by spanexp-train", file=sys.stderr)
         return 2
     if not all(0 <= s < 100 for s in args.step):
-        print(f"error: --step {args.step}: steps must lie in [0, 99]")
+        print(f"error: --step {args.step}: steps must lie in [0, 99]", file=sys.stderr)
         return 2
-    place = _task_name(args.ckpt) == "pick_place"
+    try:
+        place = _task_name(args.ckpt) == "pick_place"
+    except CorruptArtefact as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
     default_pairs = ["AA", "AC", "AE", "CA", "CC", "CE", "EA", "EC", "EE"] if place else ["A", "B", "C", "D", "E"]
     if args.scan:
         return _print_scan(args)
     if args.each_distractor and args.point_shift is None:
-        print("error: --each-distractor goes with --point-shift STEPS (e.g. --point-shift 45 --situation obstacles)")
+        print("error: --each-distractor goes with --point-shift STEPS (e.g. --point-shift 45 --situation obstacles)", file=sys.stderr)
         return 2
     if args.point_shift is not None:
         return _print_shift(args, scene, args.pairs or default_pairs)
@@ -385,27 +395,27 @@ def main(argv: list[str] | None = None) -> int:
         return _print_swap(args, scene, args.pairs or ["AC", "CA", "CE", "EC"])
     if args.handover:
         if not all(0 <= h < 100 for h in args.handover):
-            print(f"error: --handover {args.handover}: steps must lie in [0, 99]")
+            print(f"error: --handover {args.handover}: steps must lie in [0, 99]", file=sys.stderr)
             return 2
         pairs = args.pairs or default_pairs
         shifts = args.grip_shift or [0.0]
         if args.grip_shift and not (place and all(abs(g) <= 0.04 for g in shifts)):
             print(f"error: --grip-shift {args.grip_shift}: a pick_place model's handover only, within +-0.04 m "
-                  "(the block is 0.095 m long)")
+                  "(the block is 0.095 m long)", file=sys.stderr)
             return 2
         for shift in shifts:
             try:
                 rows = handover_table(args.ckpt, tuple(p.upper() for p in pairs), tuple(args.handover),
                                       seed=args.seed, situation=scene, grip_shift=shift)
             except ValueError as err:
-                print(f"error: {err}")
+                print(f"error: {err}", file=sys.stderr)
                 return 2
             _print_handover(rows, args.handover, shift if args.grip_shift else None)
         return 0
     if place:
         bad = [q for q in args.pairs or [] if len(q) != 2 or any(c not in "ABCDE" for c in q.upper())]
         if bad:
-            print(f"error: --pairs {bad}: a pick_place model takes block+place labels like CE")
+            print(f"error: --pairs {bad}: a pick_place model takes block+place labels like CE", file=sys.stderr)
             return 2
         pairs = [(q[0].upper(), q[1].upper()) for q in args.pairs] if args.pairs else None
         return _print_place(place_stage_table(args.ckpt, seed=args.seed, situation=scene, pairs=pairs))
@@ -426,12 +436,12 @@ def _print_scan(args) -> int:
     steps = 45 if args.point_shift is None else args.point_shift
     if not 1 <= steps <= 100 or args.situation != "default" or args.each_distractor:
         print("error: --scan takes --point-shift STEPS in [1, 100] (45 when left out) and builds its own scenes: "
-              "leave out --situation and --each-distractor")
+              "leave out --situation and --each-distractor", file=sys.stderr)
         return 2
     try:
         rows = scan_table(args.ckpt, tuple(p.upper() for p in args.pairs or "ABCDE"), until=steps)
     except ValueError as err:
-        print(f"error: {err}")
+        print(f"error: {err}", file=sys.stderr)
         return 2
     print_scan(rows, args.scan_threshold)
     return 0
@@ -439,12 +449,12 @@ def _print_scan(args) -> int:
 
 def _print_shift(args, scene, pairs) -> int:
     if not 1 <= args.point_shift <= 100:
-        print(f"error: --point-shift {args.point_shift}: the steps must lie in [1, 100]")
+        print(f"error: --point-shift {args.point_shift}: the steps must lie in [1, 100]", file=sys.stderr)
         return 2
     scenes = [(f"--situation {args.situation}", scene)]
     if args.each_distractor:
         if not scene.distractors:
-            print(f"error: --each-distractor: --situation {args.situation} has no distractors (try obstacles)")
+            print(f"error: --each-distractor: --situation {args.situation} has no distractors (try obstacles)", file=sys.stderr)
             return 2
         scenes = [(f"only {d.shape} rgba {list(d.rgba)} at {list(d.pos)} of --situation {args.situation}",
                    dataclasses.replace(scene, distractors=(d,))) for d in scene.distractors]
@@ -452,7 +462,7 @@ def _print_shift(args, scene, pairs) -> int:
         try:
             rows = point_shift_table(args.ckpt, one, tuple(p.upper() for p in pairs), until=args.point_shift)
         except ValueError as err:
-            print(f"error: {err}")
+            print(f"error: {err}", file=sys.stderr)
             return 2
         _print_shift_rows(rows, args.point_shift, label)
     return 0
@@ -475,13 +485,13 @@ def _print_swap(args, scene, pairs) -> int:
     bad = [p for p in pairs if len(p) != 2] + [q for q in labels if any(c not in "ABCDE" for c in q)]
     if bad or not all(0 <= s < 100 for s in args.sheet_swap):
         print(f"error: --sheet-swap {args.sheet_swap} --pairs {pairs} --to {args.to}: steps must lie in [0, 99], "
-              "pairs are block+place labels like CE, --to takes place labels A..E")
+              "pairs are block+place labels like CE, --to takes place labels A..E", file=sys.stderr)
         return 2
     try:
         rows, read = sheet_swap_table(args.ckpt, [(p[0].upper(), p[1].upper()) for p in pairs],
                                       [t.upper() for t in args.to], args.sheet_swap, seed=args.seed, situation=scene)
     except ValueError as err:
-        print(f"error: {err}")
+        print(f"error: {err}", file=sys.stderr)
         return 2
     for block, r in read.items():
         cells = ", ".join(f"p{i} x {xs}" for i, xs in r["x_px"].items()) or "none: no point moves with the sheet"
