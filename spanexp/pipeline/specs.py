@@ -249,6 +249,18 @@ def init_checkpoint(cfg: DictConfig) -> Optional[dict[str, Any]]:
             "net": module.net.state_dict(), "bounds": module.joint_bounds.numpy().astype(np.float64)}
 
 
+def validate_trainer(cfg: DictConfig) -> None:
+    """Lightning reads max_epochs=-1 as 'train forever' and 0 as 'train nothing'; neither is a
+    training the cache could hold, so both fail here, before the demos are collected."""
+    tc = cfg.trainer
+    for name in ("max_epochs", "check_val_every_n_epoch", "log_every_n_steps"):
+        value = tc.get(name)
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise ConfigError(f"trainer.{name}={value!r} must be an integer >= 1")
+    if not float(tc.get("gradient_clip_val") or 0.0) >= 0.0:
+        raise ConfigError(f"trainer.gradient_clip_val={tc.gradient_clip_val!r} must be >= 0 (0 or null = no clipping)")
+
+
 def validate_eval(cfg: DictConfig) -> None:
     ev = cfg.eval
     workers = ev.get("n_workers", 1)

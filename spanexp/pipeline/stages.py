@@ -87,6 +87,7 @@ def train_stage(cfg: DictConfig, progress: bool = True) -> Path:
     from .train import train
 
     specs.validate_model(cfg)
+    specs.validate_trainer(cfg)
     dataset = collect_stage(cfg, progress=progress)
     return train(cfg, dataset, train_dir(cfg, dataset), train_key(cfg, dataset), progress=progress)
 

@@ -58,6 +58,7 @@ def test_a_cached_training_made_at_another_thread_count_is_reused_with_a_note(co
     ("eval.n_workers=0", "n_workers=0"),
     ("task.demos.placement_noise=0.5", "task.demos.placement_noise=0.5"),
     ("+task.demos.block_spread=0.1", "task.demos.block_spread=0.1 must lie in [0, 0.025] m"),
+    ("trainer.max_epochs=-1", "trainer.max_epochs=-1 must be an integer >= 1"),
 ])
 def test_bad_config_fails_before_work(tmp_path, override, needle):
     out = _cli("spanexp.run", [f"paths.root={tmp_path}", *TINY, override])
