@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from spanexp.eval.metrics import normal_halfwidth, wilson
-from spanexp.pipeline import stages
+from spanexp.pipeline import specs, stages
 from tests.conftest import ROOT
 
 QUICK = ["eval.trials_per_position=2", "eval.videos=false", "task.demos.per_position=1", "trainer=smoke",
@@ -217,6 +217,10 @@ def test_bad_eval_inputs_fail_clearly(tmp_path, compose_cfg):
     assert out.returncode == 2 and "unknown position 'F'" in out.stderr and "A, B, C, D, E" in out.stderr
     out = _run_cli("spanexp.eval", [f"paths.root={tmp_path}", "policy=expert", "eval.trials_per_position=0"])
     assert out.returncode == 2 and "trials_per_position=0" in out.stderr
+    from spanexp.pipeline.evaluate import eval_protocol
+
+    with pytest.raises(specs.ConfigError, match="eval.trials_per_position='abc' must be an integer"):
+        eval_protocol(compose_cfg("eval", ["policy=expert", "eval.trials_per_position=abc"]))
 
 
 def test_checkpoint_of_another_task_is_refused(compose_cfg):

@@ -28,8 +28,9 @@ def eval_protocol(cfg: DictConfig) -> proto.Protocol:
     places = specs.positions(cfg.eval.places, "eval.places") if task.with_sheet else []
     taught = [s.label for s in specs.positions(cfg.task.taught, "task.taught")]
     try:
-        return proto.Protocol(tuple(positions), tuple(places), int(cfg.eval.trials_per_position),
-                              int(cfg.eval.seed), tuple(taught))
+        return proto.Protocol(tuple(positions), tuple(places),
+                              specs.integer("eval.trials_per_position", cfg.eval.trials_per_position),
+                              specs.integer("eval.seed", cfg.eval.seed), tuple(taught))
     except ValueError as err:
         raise specs.ConfigError(str(err)) from None
 

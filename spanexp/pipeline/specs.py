@@ -137,13 +137,18 @@ def init_seed(cfg: DictConfig) -> Optional[int]:
     return seed
 
 
+def integer(name: str, value: Any) -> int:
+    """An integer option, or a ConfigError that names it (int('abc') alone names nothing)."""
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ConfigError(f"{name}={value!r} must be an integer")
+    return value
+
+
 def data_seed(cfg: DictConfig) -> int:
     """The demos' seed: `data_seed`, or `seed` when it is null, so that training seeds can be
     compared on one demo set (a training's own draws use `seed`)."""
     name, seed = ("data_seed", cfg.get("data_seed")) if cfg.get("data_seed") is not None else ("seed", cfg.seed)
-    if not isinstance(seed, int) or isinstance(seed, bool):
-        raise ConfigError(f"{name}={seed!r} must be an integer")
-    return int(seed)
+    return integer(name, seed)
 
 
 def block_spread(value: Any, demo_task: TaskSpec) -> float:
