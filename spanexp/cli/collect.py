@@ -10,7 +10,7 @@ from .common import CONFIG_PATH, friendly
 
 @friendly("spanexp-collect")
 def run(cfg: DictConfig) -> str:
-    dataset = stages.collect_stage(cfg)
+    dataset = stages.collect_stage(cfg, record=True)
     counts = dataset.manifest["counts"]
     print(f"dataset: {dataset.root}  ({counts['episodes']} episodes, expert success "
           f"{counts['expert_success']}/{counts['episodes']})")

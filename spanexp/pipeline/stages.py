@@ -27,10 +27,18 @@ def collect_command(cfg: DictConfig, root: Path) -> str:
     return f"spanexp-collect task={cfg.task.name} situation={sit} seed={specs.data_seed(cfg)} dataset_dir={root}"
 
 
-def collect_stage(cfg: DictConfig, progress: bool = True) -> ds.Dataset:
-    """Collect the demos (or find them cached) and write the preview next to them."""
+def collect_stage(cfg: DictConfig, progress: bool = True, record: bool = False) -> ds.Dataset:
+    """Collect the demos (or find them cached) and write the preview next to them.
+
+    A `dataset_dir` given by hand names data to read (a robot's episodes imported from EIPL's
+    layout, say): only `spanexp-collect` (`record=True`) starts a simulated collection in one
+    that holds none, so a mistyped path fails instead of filling itself with picking demos."""
     spec = specs.collect_spec(cfg)
     root = dataset_dir(cfg, spec)
+    if cfg.get("dataset_dir") and not record and not ds.is_complete(root) and not any(root.glob("episode_*.npz")):
+        raise specs.ConfigError(f"dataset_dir={root} holds no dataset (no {ds.MANIFEST}): point it at a folder written "
+                                "by spanexp-collect or spanexp.data.eipl.import_eipl, or record the simulated demos "
+                                f"there first: {collect_command(cfg, root)}")
     if root.exists() and not ds.is_complete(root):
         print(f"[spanexp] resuming unfinished collection in {root}", file=sys.stderr)
     dataset = collect(spec, root, n_workers=int(cfg.get("n_workers", 1)), command=collect_command(cfg, root),

@@ -28,6 +28,16 @@ def test_nan_loss_stops_with_a_clear_message(tmp_path):
     assert not list(tmp_path.rglob("model.ckpt"))  # no final checkpoint from a broken run
 
 
+def test_a_dataset_dir_without_data_is_refused_not_filled(compose_cfg, tmp_path):
+    """A mistyped path to a robot's episodes must not start a simulated collection there."""
+    from spanexp.pipeline import specs
+
+    cfg = compose_cfg("train", [*TINY, f"dataset_dir={tmp_path / 'my_robt'}"])
+    with pytest.raises(specs.ConfigError, match="holds no dataset.*spanexp-collect task=picking"):
+        stages.train_stage(cfg, progress=False)
+    assert not (tmp_path / "my_robt").exists()
+
+
 def test_altered_cached_checkpoint_is_caught(compose_cfg):
     cfg = compose_cfg("train", TINY)
     ckpt = stages.train_stage(cfg, progress=False)
