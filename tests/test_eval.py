@@ -2,6 +2,7 @@
 bad inputs, kill and resume."""
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -411,3 +412,21 @@ def test_init_seed_changes_the_initial_weights_alone(compose_cfg, tmp_path):
     assert random.getstate() == before[2]
     with pytest.raises(specs.ConfigError, match="init_seed='x' must be an integer"):
         stages.train_key(compose_cfg("run", [*tiny, "init_seed=x"]), data)
+
+
+def test_an_eval_dir_holding_another_evaluation_is_refused(compose_cfg, tmp_path):
+    """A hand-given eval_dir returns its finished result only for the same evaluation; another
+    scene's (or checkpoint's) result there is named, not passed off as this one's, nor overwritten."""
+    base = ["policy=expert", "eval.positions=[A]", "eval.trials_per_position=1", "eval.videos=false",
+            f"eval_dir={tmp_path / 'ev'}"]
+    first, path = stages.eval_stage(compose_cfg("eval", base), progress=False)
+    again, _ = stages.eval_stage(compose_cfg("eval", base), progress=False)
+    assert again == first and first["eval_key"]
+    with pytest.raises(specs.ConfigError, match="holds another evaluation .*picking/default; here None, picking/dark"):
+        stages.eval_stage(compose_cfg("eval", [*base, "situation=dark"]), progress=False)
+    assert json.loads(path.read_text()) == first
+    legacy = {k: v for k, v in first.items() if k != "eval_key"}  # written before results kept their key
+    path.write_text(json.dumps(legacy))
+    assert stages.eval_stage(compose_cfg("eval", base), progress=False)[0] == legacy
+    with pytest.raises(specs.ConfigError, match="holds another evaluation"):
+        stages.eval_stage(compose_cfg("eval", [*base, "situation=dark"]), progress=False)

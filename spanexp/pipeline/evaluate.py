@@ -82,15 +82,37 @@ def eval_key(cfg: DictConfig, ckpt: Optional[Path]) -> dict:
 def evaluate(cfg: DictConfig, ckpt: Optional[Path], out_dir: Path, extra: Optional[dict] = None,
              progress: bool = True) -> dict:
     """Run the protocol (or return the finished result) and write out_dir/result.json."""
+    key = io.config_hash(eval_key(cfg, ckpt))
     out_dir.mkdir(parents=True, exist_ok=True)
     result_path = out_dir / RESULT
     with FileLock(str(out_dir) + ".lock"):
         if result_path.is_file():
             try:
-                return io.read_json(result_path)
+                cached = io.read_json(result_path)
             except ValueError:
                 print(f"[spanexp] {result_path} is unreadable; evaluating again", file=sys.stderr)
-        return _evaluate(cfg, ckpt, out_dir, extra or {}, progress)
+            else:
+                _check_same_evaluation(cfg, ckpt, key, cached, result_path)
+                return cached
+        return _evaluate(cfg, ckpt, out_dir, {**(extra or {}), "eval_key": key}, progress)
+
+
+def _check_same_evaluation(cfg: DictConfig, ckpt: Optional[Path], key: str, cached: dict, path: Path) -> None:
+    """A finished result is returned only for the evaluation it is of. The cache's own folders are
+    named by the key, but an `eval_dir` given by hand may hold another checkpoint's or scene's
+    result, which used to come back as this one's."""
+    if "eval_key" in cached:
+        same = cached["eval_key"] == key
+    elif cfg.get("eval_dir"):  # written before results kept their key: what it names
+        same = (cached.get("task"), cached.get("situation"), cached.get("checkpoint")) == (
+            cfg.task.name, cfg.situation.name, str(ckpt) if ckpt else None)
+    else:
+        return
+    if not same:
+        raise specs.ConfigError(
+            f"{path} holds another evaluation (checkpoint {cached.get('checkpoint')}, "
+            f"{cached.get('task')}/{cached.get('situation')}; here {ckpt}, {cfg.task.name}/{cfg.situation.name}, "
+            f"or other eval settings): give another eval_dir, or remove {path.parent} to evaluate there again")
 
 
 def _evaluate(cfg: DictConfig, ckpt: Optional[Path], out_dir: Path, extra: dict, progress: bool) -> dict:
