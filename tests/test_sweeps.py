@@ -136,6 +136,11 @@ def test_aggregate_writes_only_the_tables_asked_for(tmp_path):
     with pytest.raises(ValueError, match="unknown table kind.*'tabel2'.*choose from"):
         agg.aggregate([str(tmp_path / "jobs")], tmp_path / "bad", tables=["tabel2"])
     assert not (tmp_path / "bad").exists()
+    (tmp_path / "empty").mkdir()  # a sweep that wrote nothing: named, not an empty set of tables
+    out = subprocess.run([sys.executable, "-m", "spanexp.aggregate", f"inputs=[{tmp_path / 'empty'}]",
+                          f"out={tmp_path / 'none'}"], cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT)},
+                         capture_output=True, text=True, timeout=300)
+    assert out.returncode == 2 and "hold no result.json" in out.stderr and not (tmp_path / "none").exists()
 
 
 def test_archive_keeps_both_trainings_of_one_config(tmp_path):

@@ -16,6 +16,9 @@ def run(cfg: DictConfig) -> dict:
     missing = [p for p in inputs if not Path(p).exists()]
     if missing:
         raise FileNotFoundError(f"inputs {missing} do not exist: point inputs=[...] at sweep directories")
+    if not any(next(Path(p).rglob("result.json"), None) for p in inputs):
+        raise FileNotFoundError(f"inputs {inputs} hold no result.json: run a sweep first (spanexp-run -cd sweeps "
+                                "-cn table1) or point inputs=[...] at the folders it wrote (multirun/<sweep>)")
     summary = aggregate(inputs, Path(cfg.out), figures=bool(cfg.figures), tables=cfg.get("tables", "all"))
     print(f"{summary['results']} results read, {len(summary['skipped'])} skipped")
     for name, path in summary["tables"].items():
