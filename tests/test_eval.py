@@ -222,6 +222,10 @@ def test_bad_eval_inputs_fail_clearly(tmp_path, compose_cfg):
 
     with pytest.raises(specs.ConfigError, match="eval.trials_per_position='abc' must be an integer"):
         eval_protocol(compose_cfg("eval", ["policy=expert", "eval.trials_per_position=abc"]))
+    (tmp_path / "run").mkdir()
+    (tmp_path / "run" / "model.ckpt").write_bytes(b"")
+    with pytest.raises(FileNotFoundError, match=r"is a folder, not a checkpoint file: did you mean .*run/model.ckpt"):
+        stages.checkpoint_for(compose_cfg("eval", [f"ckpt_path={tmp_path / 'run'}"]))
 
 
 def test_checkpoint_of_another_task_is_refused(compose_cfg):

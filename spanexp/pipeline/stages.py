@@ -109,6 +109,9 @@ def checkpoint_for(cfg: DictConfig, progress: bool = True) -> tuple[Path | None,
         return None, {}
     if cfg.get("ckpt_path"):
         path = Path(cfg.ckpt_path)
+        if path.is_dir():
+            hint = f": did you mean ckpt_path={path / 'model.ckpt'}?" if (path / "model.ckpt").is_file() else ""
+            raise FileNotFoundError(f"ckpt_path={path} is a folder, not a checkpoint file{hint}")
         if not path.is_file():
             raise FileNotFoundError(f"ckpt_path={path} does not exist: give a checkpoint written by spanexp-train "
                                     "(<run dir>/model.ckpt), or leave ckpt_path unset to train one")
