@@ -52,6 +52,11 @@ def write_json(path: str | os.PathLike, obj: Any) -> None:
     write_bytes(path, (json.dumps(obj, indent=2, sort_keys=True, default=_jsonable) + "\n").encode())
 
 
+def as_read_back(obj: Any) -> Any:
+    """`obj` as write_json then read_json give it back (tuples as lists, numpy as Python), to compare with a file."""
+    return json.loads(json.dumps(obj, default=_jsonable))
+
+
 def read_json(path: str | os.PathLike) -> Any:
     with open(path) as f:
         return json.load(f)

@@ -63,6 +63,7 @@ def train(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progre
     run_dir.mkdir(parents=True, exist_ok=True)
     final = run_dir / FINAL
     with FileLock(str(run_dir) + ".lock"):
+        _check_same_training(run_dir, key)
         if final.is_file():
             _note_other_machine(cfg, _verify(final, run_dir), run_dir)
             return final
@@ -203,6 +204,35 @@ def _fit(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progres
 
 def _threads(cfg: DictConfig) -> int:
     return int(cfg.trainer.get("threads", 2))
+
+
+def _check_same_training(run_dir: Path, key: dict) -> None:
+    """A run folder holds one training. The cache names its folders by the key, but a `run_dir`
+    given by hand may hold another config's: finished, it used to come back as this one's;
+    part-way, it was resumed under this config, one training made of two."""
+    from .resume import LAST
+
+    info_path, last = run_dir / "train.json", run_dir / "checkpoints" / LAST
+    saved, have = None, None
+    if info_path.is_file():
+        saved = io.read_json(info_path).get("key")
+        have = io.config_hash(saved) if saved is not None else None
+    elif last.is_file():
+        have = torch.load(last, map_location="cpu", weights_only=True).get("spanexp", {}).get("train_key")
+    want = io.config_hash(key)
+    if have is None or have == want:
+        return
+    differ = _differences(saved, io.as_read_back(key)) if saved is not None else []
+    what = f"; differs in {', '.join(differ[:6])}" if differ else ""
+    raise specs.ConfigError(f"run_dir={run_dir} holds a training of another config (key {have}, here {want}{what}): "
+                            f"give another run_dir, or remove {run_dir} to train there")
+
+
+def _differences(a: Any, b: Any, prefix: str = "") -> list[str]:
+    if isinstance(a, dict) and isinstance(b, dict):
+        return [d for k in sorted(set(a) | set(b), key=str)
+                for d in _differences(a.get(k), b.get(k), f"{prefix}.{k}" if prefix else str(k))]
+    return [] if a == b else [f"{prefix or 'key'} ({a!r} there, {b!r} here)"]
 
 
 def _verify(final: Path, run_dir: Path) -> dict:

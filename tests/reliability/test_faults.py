@@ -38,6 +38,22 @@ def test_a_dataset_dir_without_data_is_refused_not_filled(compose_cfg, tmp_path)
     assert not (tmp_path / "my_robt").exists()
 
 
+def test_a_run_dir_holding_another_training_is_refused(compose_cfg, tmp_path):
+    """A hand-given run_dir returns (or resumes) only its own config's training."""
+    from spanexp.pipeline import specs
+
+    run = [*TINY, f"run_dir={tmp_path / 'mine'}"]
+    first = stages.train_stage(compose_cfg("train", run), progress=False)
+    assert stages.train_stage(compose_cfg("train", run), progress=False) == first
+    with pytest.raises(specs.ConfigError, match=r"another config .*augmentation.joint_noise \(0.2 there, 0.1 here\)"):
+        stages.train_stage(compose_cfg("train", [*run, "augmentation.joint_noise=0.1"]), progress=False)
+    (tmp_path / "mine" / "train.json").unlink()  # as if killed part-way: only checkpoints/last.ckpt says what it was
+    first.unlink()
+    with pytest.raises(specs.ConfigError, match="holds a training of another config"):
+        stages.train_stage(compose_cfg("train", [*run, "augmentation.joint_noise=0.1"]), progress=False)
+    assert (tmp_path / "mine" / "checkpoints" / "last.ckpt").is_file()  # nothing of it was touched
+
+
 def test_altered_cached_checkpoint_is_caught(compose_cfg):
     cfg = compose_cfg("train", TINY)
     ckpt = stages.train_stage(cfg, progress=False)
