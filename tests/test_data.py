@@ -232,6 +232,14 @@ def test_block_spread_moves_only_the_block_along_the_line_and_leaves_the_old_key
     assert record_episode(spec, 1, trial).meta["block_offset"] != spread.meta["block_offset"]
     with pytest.raises(specs.ConfigError, match=r"block_spread=0.03 must lie in \[0, 0.025\] m"):
         specs.collect_spec(compose_cfg("collect", [*base, "+task.demos.block_spread=0.03"]))
+    # laid out evenly instead of drawn: a position's four demos at -s, -s/3, +s/3, +s (C is offset 0)
+    four = [*base[:2], "task.demos.per_position=4", base[3], "+task.demos.block_spread=0.025"]
+    even = specs.collect_spec(compose_cfg("collect", [*four, "+task.demos.block_spread_even=true"]))
+    np.testing.assert_allclose([even.trial_of(i, t).block.offset for i, t in enumerate(even.trials())],
+                               [-0.025, -0.025 / 3, 0.025 / 3, 0.025], atol=1e-12)
+    assert even.key()["block_spread_even"] is True and "block_spread_even" not in spec.key()
+    with pytest.raises(specs.ConfigError, match="block_spread_even=true goes with task.demos.block_spread"):
+        specs.collect_spec(compose_cfg("collect", [*base, "+task.demos.block_spread_even=true"]))
 
 
 def test_sheet_spread_moves_only_the_sheet_along_the_line_and_leaves_the_old_key_alone(compose_cfg):

@@ -28,7 +28,7 @@ from . import episode as ep
 
 MAX_ATTEMPTS = 3
 MAX_GHOST_VIEWS = 32
-OPTIONAL_FIELDS = ("perturbation", "table_colours", "block_spread", "sheet_spread", "ghosts")  # CollectSpec fields that are off when falsy
+OPTIONAL_FIELDS = ("perturbation", "table_colours", "block_spread", "sheet_spread", "ghosts", "block_spread_even")  # CollectSpec fields that are off when falsy
 
 
 @dataclass(frozen=True)
@@ -47,8 +47,14 @@ class CollectSpec:
     ghosts: int = 0  # demo i's input frames also show U{0..n} ghosts (sim/ghosts.py), its targets not (0 = off)
     ghost_views: int = 8  # with ghosts: this many renders of each demo, each with ghosts of its own draw
     ghost_block_share: float = BLOCK_SHARE  # with ghosts: the chance that a ghost is block-coloured (else any colour)
+    block_spread_even: bool = False  # with block_spread: a position's n demos start at -s .. +s evenly, not by draws
 
     def __post_init__(self) -> None:
+        if not isinstance(self.block_spread_even, bool):
+            raise ValueError(f"task.demos.block_spread_even={self.block_spread_even!r}: give true or false")
+        if self.block_spread_even and not self.block_spread:
+            raise ValueError("task.demos.block_spread_even=true goes with task.demos.block_spread=<m> > 0 (the spread "
+                             "it lays out evenly)")
         for name, lo, hi in (("ghosts", 0, sum(ghosts.MAX_GHOSTS.values())), ("ghost_views", 1, MAX_GHOST_VIEWS)):
             n = getattr(self, name)
             if not (isinstance(n, int) and not isinstance(n, bool) and lo <= n <= hi):
@@ -86,6 +92,8 @@ class CollectSpec:
         streams of their own so that the task's placement noise and the expert's draws stay as they were."""
         if self.block_spread:
             shift = np.random.default_rng([self.seed, index, 2]).uniform(-self.block_spread, self.block_spread)
+            if self.block_spread_even and self.per_position > 1:  # four draws may all land on one side
+                shift = self.block_spread * (2 * (index % self.per_position) / (self.per_position - 1) - 1)
             trial = replace(trial, block=layout.Slot(trial.block.label, trial.block.offset + float(shift)))
         if self.sheet_spread and trial.place is not None:
             shift = np.random.default_rng([self.seed, index, 3]).uniform(-self.sheet_spread, self.sheet_spread)
