@@ -73,7 +73,7 @@ def test_trial_outcome_says_where_a_pick_and_place_failed():
     assert "grip_dxy_m" not in classify(block, False, sheet) and "grip_dxy_m" not in classify(block[:2], False, sheet, hand[:2])
 
 
-def test_model_job_is_cached_and_trains_once_over_situations(compose_cfg, tmp_path):
+def test_model_job_is_cached_and_trains_once_over_situations(compose_cfg, tmp_path, capsys):
     results = []
     for sit in ("default", "dark"):
         cfg = compose_cfg("run", [*QUICK, f"situation={sit}", "eval.positions=[A,B]", "eval.trials_per_position=1",
@@ -102,6 +102,17 @@ def test_model_job_is_cached_and_trains_once_over_situations(compose_cfg, tmp_pa
     assert [r["offset"] for r in rows] == [-0.09, 0.0, 0.09]
     assert rows[0]["expert@40"] < rows[1]["expert@40"] < rows[2]["expert@40"]
     assert all(np.isfinite(r["model@40"]) and np.isfinite(r["tf@40"]) for r in rows)
+    # the teacher-forced readout: the same still demos, so the same predictions, with no rollout
+    from spanexp.eval.probe import main as probe, teacher_forced_table
+
+    lean = teacher_forced_table(Path(r1["checkpoint"]), ("B", "C", "D"), step=40)
+    assert [r["position"] for r in lean] == ["B", "C", "D"]
+    assert [r["tf@40"] for r in lean] == pytest.approx([r["tf@40"] for r in rows], abs=1e-6)
+    assert [r["expert@40"] for r in lean] == pytest.approx([r["expert@40"] for r in rows], abs=1e-6)
+    assert probe([r1["checkpoint"], "--teacher-forced", "--pairs", "A", "E"]) == 0
+    assert "spread E-A @10:" in capsys.readouterr().out
+    assert probe([r1["checkpoint"], "--teacher-forced", "--step", "10", "30"]) == 2
+    assert "one --step" in capsys.readouterr().err
     # the scan: session 34's 14 places and shapes, one object each, block points only
     from spanexp.eval.scan import scan_places, scan_table
 

@@ -34,6 +34,14 @@ up for the grip sets the block down near 0, one that centres the hand at about -
 
     python -m spanexp.eval.probe <ckpt> --handover 45 --grip-shift -0.02 0 0.02 [--pairs CC AE]
 
+`--teacher-forced` rolls nothing out: per block position it prints the base joint the net predicts
+for step 10 (or one other `--step`), fed the still expert's demo, and the spread between the first
+and last position given. At step 10 the expert has hardly turned; a net's lean towards the block
+then differs from draw to draw, and session 42 found wide spreads (E minus A of 0.13 rad or more)
+with the nets that reach the untaught D (results/README.md).
+
+    python -m spanexp.eval.probe <ckpt> --teacher-forced [--step 10] [--pairs A B C D E]
+
 Every form takes `--situation dark|background|obstacles` (conf/situation/), to ask the same
 questions in a changed scene.
 
@@ -167,6 +175,59 @@ def base_joint_table(ckpt: Path, offsets=OFFSETS, steps=(10, 30, 60), seed: int 
                      **{f"expert@{s}": float(demo.joints[s, 0]) for s in steps}})
     env.close()
     return rows
+
+
+def teacher_forced_table(ckpt: Path, labels=("A", "B", "C", "D", "E"), step: int = 10, situation=None) -> list[dict]:
+    """Joint 0 (rad) that a picking checkpoint predicts for `step`, teacher-forced on the still
+    expert's demo at each labelled block position, beside the expert's own (no rollout).
+
+    Why: at step 10 the expert has hardly turned (within 0.01 rad at every position) but the
+    nets already lean towards the block, by an amount that differs from draw to draw; session 42
+    found the nets whose lean at E minus at A is wide (0.13 rad or more) reach the untaught D
+    more often. It costs one demo per position, not a rollout."""
+    import torch
+
+    from ..data.collect import CollectSpec, record_episode
+    from ..models.registry import load_checkpoint
+    from ..sim import layout
+    from ..sim.situation import Situation
+    from ..sim.tasks import Trial
+
+    torch.set_num_threads(1)
+    module, meta = load_checkpoint(str(ckpt))
+    if meta.get("task", {}).get("name", "picking") != "picking":
+        raise ValueError(f"{ckpt} was trained for {meta['task']['name']}; the teacher-forced readout is for picking")
+    spec = CollectSpec(_probe_task(meta, "picking"), situation or Situation(), expert=_still_config())
+    rows = []
+    for label in labels:
+        demo = record_episode(spec, 0, Trial(layout.resolve(label)))
+        tf = teacher_forced_base_joint(module, demo.images, demo.joints)
+        rows.append({"position": label, f"tf@{step}": float(tf[step]), f"expert@{step}": float(demo.joints[step, 0])})
+    return rows
+
+
+def _print_teacher_forced(args, scene) -> int:
+    """`--teacher-forced`: one row per position and the lean's spread between the outermost two."""
+    if len(args.step) != 1 or not 1 <= args.step[0] < 100:
+        print(f"error: --teacher-forced takes one --step in [1, 99] (default 10), not {args.step}", file=sys.stderr)
+        return 2
+    labels = [p.upper() for p in (args.pairs or ["A", "B", "C", "D", "E"])]
+    bad = [p for p in labels if p not in "ABCDE" or len(p) != 1]
+    if bad or len(labels) < 2:
+        print(f"error: --pairs {args.pairs}: give two or more block labels of A..E", file=sys.stderr)
+        return 2
+    step = args.step[0]
+    try:
+        rows = teacher_forced_table(args.ckpt, tuple(labels), step, situation=scene)
+    except ValueError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    print(f"{'position':>10}  {f'tf@{step}':>10}  {f'expert@{step}':>10}")
+    for r in rows:
+        print(f"{r['position']:>10}  {r[f'tf@{step}']:+10.3f}  {r[f'expert@{step}']:+10.3f}")
+    print(f"spread {rows[-1]['position']}-{rows[0]['position']} @{step}: "
+          f"{rows[-1][f'tf@{step}'] - rows[0][f'tf@{step}']:+.3f} rad")
+    return 0
 
 
 def place_stage_table(ckpt: Path, blocks=("A", "C", "E"), places=("A", "C", "E"), seed: int = 1,
@@ -342,8 +403,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m spanexp.eval.probe", description=__doc__.split("\n\n")[0].replace("\n", " "),
                                      epilog="More in the module's docstring and README.md (Commands).")
     parser.add_argument("ckpt", type=Path, help="a model.ckpt written by spanexp-train")
-    parser.add_argument("--step", type=int, nargs="+", default=[10, 30, 60],
-                        help="picking: the steps at which the base joint's angle is printed (default: 10 30 60)")
+    parser.add_argument("--step", type=int, nargs="+",
+                        help="picking: the steps at which the base joint's angle is printed (default: 10 30 60; "
+                             "10 with --teacher-forced)")
     parser.add_argument("--seed", type=int, default=1,
                         help="the probe's own rollout seed (default 1; never an evaluation seed)")
     parser.add_argument("--handover", type=int, nargs="+", help="steps at which the net takes over from the expert")
@@ -365,8 +427,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--sheet-swap", type=int, nargs="+", metavar="STEP",
                         help="pick_place: from these steps on, move the sheet's attention points to another place")
     parser.add_argument("--to", nargs="+", default=["A", "C", "E"], help="with --sheet-swap: the places the points are moved to")
+    parser.add_argument("--teacher-forced", action="store_true",
+                        help="picking: no rollout; the base joint the net predicts at one --step (default 10), "
+                             "teacher-forced on the still expert's demo at each of --pairs (A..E), and its spread")
     parser.add_argument("--situation", default="default", help="a conf/situation name: dark, background, obstacles")
     args = parser.parse_args(argv)
+    if args.step is None:
+        args.step = [10] if args.teacher_forced else [10, 30, 60]
     try:
         scene = load_situation(args.situation)
     except ValueError as err:
@@ -384,6 +451,11 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {err}", file=sys.stderr)
         return 2
     default_pairs = ["AA", "AC", "AE", "CA", "CC", "CE", "EA", "EC", "EE"] if place else ["A", "B", "C", "D", "E"]
+    if args.teacher_forced:
+        if place:
+            print("error: --teacher-forced is for picking checkpoints; this one is pick_place", file=sys.stderr)
+            return 2
+        return _print_teacher_forced(args, scene)
     if args.scan:
         return _print_scan(args)
     if args.each_distractor and args.point_shift is None:
