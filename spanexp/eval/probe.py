@@ -37,8 +37,8 @@ up for the grip sets the block down near 0, one that centres the hand at about -
 `--teacher-forced` rolls nothing out: per block position it prints the base joint the net predicts
 for step 10 (or one other `--step`), fed the still expert's demo, and the spread between the first
 and last position given. At step 10 the expert has hardly turned; a net's lean towards the block
-then differs from draw to draw, and session 42 found wide spreads (E minus A of 0.13 rad or more)
-with the nets that reach the untaught D (results/README.md).
+then differs from draw to draw: every net with a wide spread (E minus A of 0.13 rad or more) has
+reached the untaught D, but narrow ones reach it too (results/README.md, sessions 42-43).
 
     python -m spanexp.eval.probe <ckpt> --teacher-forced [--step 10] [--pairs A B C D E]
 
@@ -182,9 +182,9 @@ def teacher_forced_table(ckpt: Path, labels=("A", "B", "C", "D", "E"), step: int
     expert's demo at each labelled block position, beside the expert's own (no rollout).
 
     Why: at step 10 the expert has hardly turned (within 0.01 rad at every position) but the
-    nets already lean towards the block, by an amount that differs from draw to draw; session 42
-    found the nets whose lean at E minus at A is wide (0.13 rad or more) reach the untaught D
-    more often. It costs one demo per position, not a rollout."""
+    nets already lean towards the block, by an amount that differs from draw to draw; the nets
+    whose lean at E minus at A is wide (0.13 rad or more) have all reached the untaught D, though
+    narrow ones do too (sessions 42-43). It costs one demo per position, not a rollout."""
     import torch
 
     from ..data.collect import CollectSpec, record_episode
