@@ -211,9 +211,10 @@ def _print_teacher_forced(args, scene) -> int:
     if len(args.step) != 1 or not 1 <= args.step[0] < 100:
         print(f"error: --teacher-forced takes one --step in [1, 99] (default 10), not {args.step}", file=sys.stderr)
         return 2
-    labels = [p.upper() for p in (args.pairs or ["A", "B", "C", "D", "E"])]
-    bad = [p for p in labels if p not in "ABCDE" or len(p) != 1]
-    if bad or len(labels) < 2:
+    from ..sim.layout import LABELS
+
+    labels = [p.upper() for p in (args.pairs or LABELS)]
+    if any(p not in LABELS for p in labels) or len(labels) < 2:
         print(f"error: --pairs {args.pairs}: give two or more block labels of A..E", file=sys.stderr)
         return 2
     step = args.step[0]
@@ -452,9 +453,6 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     default_pairs = ["AA", "AC", "AE", "CA", "CC", "CE", "EA", "EC", "EE"] if place else ["A", "B", "C", "D", "E"]
     if args.teacher_forced:
-        if place:
-            print("error: --teacher-forced is for picking checkpoints; this one is pick_place", file=sys.stderr)
-            return 2
         return _print_teacher_forced(args, scene)
     if args.scan:
         return _print_scan(args)
