@@ -10,3 +10,5 @@ check_val_every_n_epoch: 10
 enable_progress_bar: true
 deterministic: false
 threads: 2                # torch intra-op threads for this job
+keep_every_n_epochs: 0    # also keep checkpoints/epoch_NNN.ckpt every n epochs (last.ckpt as it was then), to evaluate a
+                          # training along the way; 0 = off. Not part of the training key: a cached training comes back as it was

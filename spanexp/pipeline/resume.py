@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import os
 import random
+import shutil
 import time
 from pathlib import Path
 from typing import Any, Optional
@@ -36,15 +37,31 @@ class LastEveryEpoch(Checkpoint):
     Lightning's own `save_last` writes it only in a step where it also saved a top-k checkpoint:
     when the monitored loss improved, or at a validation. Late in a training that can be dozens of
     epochs apart, all lost to a kill (results/README.md, session 28). As a `Checkpoint`, Lightning
-    runs it after the other callbacks, so the epoch's closed-loop selection is in the file."""
+    runs it after the other callbacks, so the epoch's closed-loop selection is in the file.
 
-    def __init__(self, dirpath: Path) -> None:
+    With `keep_every` > 0 every such epoch's file is also kept as `epoch_NNN.ckpt` (NNN = epochs
+    done): the selection keeps one checkpoint, and what a net does at untaught positions along its
+    training can only be read from the weights it had then (results/README.md, session 44)."""
+
+    def __init__(self, dirpath: Path, keep_every: int = 0) -> None:
         self.path = Path(dirpath) / LAST
+        self.keep_every = int(keep_every)
 
     def on_train_epoch_end(self, trainer, pl_module) -> None:
         if trainer.fast_dev_run or trainer.sanity_checking:
             return
         save_checkpoint(trainer, self.path)
+        done = trainer.current_epoch + 1
+        if self.keep_every > 0 and done % self.keep_every == 0:
+            kept = self.path.with_name(kept_name(done))
+            tmp = kept.with_name(f".{kept.name}.tmp")
+            shutil.copyfile(self.path, tmp)
+            os.replace(tmp, kept)
+
+
+def kept_name(epochs_done: int) -> str:
+    """The file `trainer.keep_every_n_epochs` keeps for the weights after `epochs_done` epochs."""
+    return f"epoch_{epochs_done:03d}.ckpt"
 
 
 class RandomState(Callback):

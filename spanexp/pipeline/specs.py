@@ -262,6 +262,9 @@ def validate_trainer(cfg: DictConfig) -> None:
         value = tc.get(name)
         if isinstance(value, bool) or not isinstance(value, int) or value < 1:
             raise ConfigError(f"trainer.{name}={value!r} must be an integer >= 1")
+    keep = tc.get("keep_every_n_epochs", 0)
+    if isinstance(keep, bool) or not isinstance(keep, int) or keep < 0:
+        raise ConfigError(f"trainer.keep_every_n_epochs={keep!r} must be an integer >= 0 (0 = keep no epoch checkpoints)")
     if not float(tc.get("gradient_clip_val") or 0.0) >= 0.0:
         raise ConfigError(f"trainer.gradient_clip_val={tc.gradient_clip_val!r} must be >= 0 (0 or null = no clipping)")
 

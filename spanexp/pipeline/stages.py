@@ -55,7 +55,8 @@ TRAIN_FORMAT = "spanexp-train/1"
 def train_key(cfg: DictConfig, dataset: ds.Dataset) -> dict:
     """Everything that determines the weights (not the logger, not the progress bar)."""
     trainer = {k: v for k, v in specs.plain(cfg.trainer).items() if k not in ("enable_progress_bar", "threads",
-                                                                             "log_every_n_steps")}
+                                                                             "log_every_n_steps",
+                                                                             "keep_every_n_epochs")}
     trainer["precision"] = specs.train_precision(cfg)  # auto: what this CPU runs, so bf16 keys stay as they were
     selection = specs.plain(cfg.get("selection")) or {}
     selection.pop("raw_rollouts", None)  # a diagnostic beside the selection: it changes neither weights nor choice

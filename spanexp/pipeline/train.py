@@ -66,6 +66,7 @@ def train(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progre
         _check_same_training(run_dir, key)
         if final.is_file():
             _note_other_machine(cfg, _verify(final, run_dir), run_dir)
+            _note_nothing_kept(cfg, run_dir)
             return final
         torch.set_num_threads(_threads(cfg))
         rule = _redraw_rule(cfg)
@@ -171,7 +172,7 @@ def _fit(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progres
     best = ModelCheckpoint(dirpath=ckpt_dir, filename="best", monitor=monitor, mode="min", save_top_k=1,
                            enable_version_counter=False, save_on_train_epoch_end=not dm.val_indices)
     clock = FitClock()
-    callbacks = [best, LastEveryEpoch(ckpt_dir), RandomState(), clock]
+    callbacks = [best, LastEveryEpoch(ckpt_dir, _keep_every(cfg)), RandomState(), clock]
     selection = _selection(cfg, run_dir, rule, last_draw)
     if selection is not None:
         callbacks.append(selection)
@@ -204,6 +205,22 @@ def _fit(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progres
 
 def _threads(cfg: DictConfig) -> int:
     return int(cfg.trainer.get("threads", 2))
+
+
+def _keep_every(cfg: DictConfig) -> int:
+    return int(cfg.trainer.get("keep_every_n_epochs") or 0)
+
+
+def _note_nothing_kept(cfg: DictConfig, run_dir: Path) -> None:
+    """`trainer.keep_every_n_epochs` is not part of the key (the weights are the same either way), so a
+    finished training comes back from the cache as it was: say so when it kept no epoch checkpoints."""
+    from .resume import kept_name
+
+    every = _keep_every(cfg)
+    if every > 0 and not (run_dir / "checkpoints" / kept_name(every)).is_file():
+        print(f"[spanexp] trainer.keep_every_n_epochs={every}: {run_dir} was trained without it and is returned "
+              f"from the cache, so it has no epoch checkpoints; rm -r {run_dir} and run the command again to "
+              f"train it with them", file=sys.stderr)
 
 
 def _check_same_training(run_dir: Path, key: dict) -> None:

@@ -239,3 +239,39 @@ def test_fit_clock_counts_cpu_time_that_a_pause_does_not_add_to():
     older = FitClock()
     older.load_state_dict({"seconds": 10.0})
     assert older.cpu_seconds() is None and older.state_dict()["cpu_seconds"] is None
+
+
+def test_kept_epoch_checkpoints_are_last_ckpt_as_it_was_and_leave_the_key_alone(compose_cfg, tmp_path, capsys):
+    """`trainer.keep_every_n_epochs` keeps the weights a training had along the way (the selection
+    keeps one checkpoint); it changes nothing the cache is keyed on, so asking for it on a finished
+    training says that training has none, with how to get them."""
+    import torch
+
+    from spanexp.pipeline import stages
+
+    tiny = ["task.demos.per_position=1", "trainer=smoke", "trainer.max_epochs=3", "selection=off", "preview=false",
+            "logger=none"]
+    final = stages.train_stage(compose_cfg("train", [*tiny, "trainer.keep_every_n_epochs=2"]), progress=False)
+    ckpts = final.parent / "checkpoints"
+    assert sorted(p.name for p in ckpts.glob("epoch_*.ckpt")) == ["epoch_002.ckpt"]
+    kept = torch.load(ckpts / "epoch_002.ckpt", map_location="cpu", weights_only=True)
+    last = torch.load(ckpts / "last.ckpt", map_location="cpu", weights_only=True)
+    assert kept["epoch"] == 1 and last["epoch"] == 2  # epochs done 2 and 3
+    assert any(not torch.equal(kept["state_dict"][k], last["state_dict"][k]) for k in last["state_dict"])
+    assert not list(ckpts.glob("*.tmp")) and not list(ckpts.glob(".*.tmp"))
+
+    capsys.readouterr()
+    assert stages.train_stage(compose_cfg("train", tiny), progress=False) == final  # the same cache entry
+    assert "keep_every_n_epochs" not in capsys.readouterr().err
+    shutil.rmtree(ckpts)
+    assert stages.train_stage(compose_cfg("train", [*tiny, "trainer.keep_every_n_epochs=2"]), progress=False) == final
+    err = capsys.readouterr().err
+    assert "keep_every_n_epochs=2" in err and f"rm -r {final.parent}" in err
+
+
+@pytest.mark.parametrize("value", ["-1", "1.5", "true"])
+def test_keep_every_n_epochs_must_be_a_count(compose_cfg, value):
+    from spanexp.pipeline import specs
+
+    with pytest.raises(specs.ConfigError, match=f"trainer.keep_every_n_epochs=.* must be an integer >= 0"):
+        specs.validate_trainer(compose_cfg("train", [f"trainer.keep_every_n_epochs={value}"]))
