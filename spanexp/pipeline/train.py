@@ -218,9 +218,9 @@ def _note_nothing_kept(cfg: DictConfig, run_dir: Path) -> None:
 
     every = _keep_every(cfg)
     if every > 0 and not (run_dir / "checkpoints" / kept_name(every)).is_file():
-        print(f"[spanexp] trainer.keep_every_n_epochs={every}: {run_dir} was trained without it and is returned "
-              f"from the cache, so it has no epoch checkpoints; rm -r {run_dir} and run the command again to "
-              f"train it with them", file=sys.stderr)
+        print(f"[spanexp] trainer.keep_every_n_epochs={every}: {run_dir} is returned from the cache and has no "
+              f"{kept_name(every)} (epoch checkpoints are kept only while a training runs); rm -r {run_dir} and "
+              f"run the command again to train it with them", file=sys.stderr)
 
 
 def _check_same_training(run_dir: Path, key: dict) -> None:
