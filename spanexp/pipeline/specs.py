@@ -265,6 +265,9 @@ def validate_trainer(cfg: DictConfig) -> None:
     keep = tc.get("keep_every_n_epochs", 0)
     if isinstance(keep, bool) or not isinstance(keep, int) or keep < 0:
         raise ConfigError(f"trainer.keep_every_n_epochs={keep!r} must be an integer >= 0 (0 = keep no epoch checkpoints)")
+    if keep > tc.max_epochs:
+        raise ConfigError(f"trainer.keep_every_n_epochs={keep} is more than trainer.max_epochs={tc.max_epochs}, so no "
+                          f"epoch checkpoint would be kept: give at most {tc.max_epochs}")
     if not float(tc.get("gradient_clip_val") or 0.0) >= 0.0:
         raise ConfigError(f"trainer.gradient_clip_val={tc.gradient_clip_val!r} must be >= 0 (0 or null = no clipping)")
 

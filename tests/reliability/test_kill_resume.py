@@ -269,9 +269,11 @@ def test_kept_epoch_checkpoints_are_last_ckpt_as_it_was_and_leave_the_key_alone(
     assert "keep_every_n_epochs=2" in err and f"rm -r {final.parent}" in err
 
 
-@pytest.mark.parametrize("value", ["-1", "1.5", "true"])
-def test_keep_every_n_epochs_must_be_a_count(compose_cfg, value):
+@pytest.mark.parametrize("value,needle", [("-1", "must be an integer >= 0"), ("1.5", "must be an integer >= 0"),
+                                          ("true", "must be an integer >= 0"), ("151", "more than trainer.max_epochs=150")])
+def test_keep_every_n_epochs_must_be_a_count_within_the_training(compose_cfg, value, needle):
     from spanexp.pipeline import specs
 
-    with pytest.raises(specs.ConfigError, match=f"trainer.keep_every_n_epochs=.* must be an integer >= 0"):
+    with pytest.raises(specs.ConfigError, match=f"trainer.keep_every_n_epochs=.* {needle}"):
         specs.validate_trainer(compose_cfg("train", [f"trainer.keep_every_n_epochs={value}"]))
+    specs.validate_trainer(compose_cfg("train", ["trainer.keep_every_n_epochs=150"]))
