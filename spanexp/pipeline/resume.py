@@ -19,6 +19,8 @@ import numpy as np
 import torch
 from lightning.pytorch.callbacks import Callback, Checkpoint
 
+from .. import io
+
 
 LAST = "last.ckpt"
 
@@ -53,10 +55,8 @@ class LastEveryEpoch(Checkpoint):
         save_checkpoint(trainer, self.path)
         done = trainer.current_epoch + 1
         if self.keep_every > 0 and done % self.keep_every == 0:
-            kept = self.path.with_name(kept_name(done))
-            tmp = kept.with_name(f".{kept.name}.tmp")
-            shutil.copyfile(self.path, tmp)
-            os.replace(tmp, kept)
+            with io.atomic_path(self.path.with_name(kept_name(done))) as tmp:
+                shutil.copyfile(self.path, tmp)
 
 
 def kept_name(epochs_done: int) -> str:
