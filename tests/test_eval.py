@@ -329,6 +329,30 @@ def test_weight_average_is_selected_and_the_raw_weights_are_kept_beside_it(compo
     assert any(not torch.equal(last["state_dict"][n], saved[n]) for n in names)
 
 
+def test_uniform_average_is_selected_only_from_its_epoch_and_is_out_of_the_key_when_off(compose_cfg):
+    from spanexp import io
+    from spanexp.pipeline import specs
+    from spanexp.pipeline.selection import SELECTED_RAW
+
+    tiny = ["task.demos.per_position=1", "trainer=smoke", "trainer.max_epochs=3", "preview=false", "logger=none",
+            "selection.every_n_epochs=1", "selection.start_epoch=1", "selection.trials_per_position=1"]
+    cfg = compose_cfg("run", [*tiny, "+model.average_from_epoch=2"])
+    final = stages.train_stage(cfg, progress=False)
+    summary = io.read_json(final.parent / "train.json")["selection"]
+    history = summary["history"]
+    assert [h["epoch"] for h in history] == [1, 2, 3]
+    assert history[0].get("before_average") and "selected" not in history[0]  # the raw weights of epoch 1
+    assert not any(h.get("before_average") for h in history[1:]) and any(h.get("selected") for h in history[1:])
+    assert all("success_raw" in h for h in history[1:]) and summary["best_raw"] is not None
+    assert (final.parent / SELECTED_RAW).is_file()
+    dataset = stages.collect_stage(cfg, progress=False)
+    assert stages.train_key(cfg, dataset)["model"]["average_from_epoch"] == 2
+    assert stages.train_key(compose_cfg("run", [*tiny, "+model.average_from_epoch=0"]), dataset) == \
+        stages.train_key(compose_cfg("run", tiny), dataset)  # off keeps the keys of earlier trainings
+    with pytest.raises(specs.ConfigError, match="average_from_epoch=4 is past trainer.max_epochs=3"):
+        stages.train_stage(compose_cfg("run", [*tiny, "+model.average_from_epoch=4"]), progress=False)
+
+
 def test_attention_stats_say_how_far_each_object_is_from_its_nearest_point():
     from spanexp.eval.attention import point_stats
 

@@ -168,7 +168,7 @@ def test_learned_initial_state_trains_and_round_trips(compose_cfg, synthetic, tm
         build_module(model_cfg(compose_cfg, "span", "model.initial_state=random"))
 
 
-def tiny_fit(cfg: dict, synthetic, tmp_path, epochs: int, batches: int):
+def tiny_fit(cfg: dict, synthetic, tmp_path, epochs: int, batches: int, callbacks: tuple = ()):
     """A Lightning fit of a few batches on the synthetic episodes, no checkpoints, no validation."""
     module = build_module(cfg)
     dm = EpisodeDataModule(str(synthetic.root), batch_size=2)
@@ -177,7 +177,8 @@ def tiny_fit(cfg: dict, synthetic, tmp_path, epochs: int, batches: int):
     module.spanexp_meta = {"model": cfg}
     trainer = L.Trainer(accelerator="cpu", max_epochs=epochs, logger=False, enable_progress_bar=False,
                         enable_checkpointing=False, default_root_dir=str(tmp_path), enable_model_summary=False,
-                        limit_train_batches=batches, num_sanity_val_steps=0, limit_val_batches=0)
+                        limit_train_batches=batches, num_sanity_val_steps=0, limit_val_batches=0,
+                        callbacks=list(callbacks))
     trainer.fit(module, datamodule=dm)
     return module, trainer
 
@@ -211,6 +212,45 @@ def test_weight_average_follows_the_weights_swaps_back_and_survives_a_resume(com
         torch.testing.assert_close(a, b)
     with pytest.raises(ValueError, match="ema_decay"):
         build_module(model_cfg(compose_cfg, "span", "model.ema_decay=1.0"))
+
+
+def test_uniform_average_is_the_mean_of_the_epochs_ends_from_its_epoch(compose_cfg, synthetic, tmp_path):
+    """model.average_from_epoch=2 over 4 epochs: the mean of the weights at the ends of epochs 2, 3 and 4,
+    already holding an epoch's weights when the callbacks' epoch-end hooks (selection, last.ckpt) run."""
+
+    class EpochEnds(L.Callback):
+        def __init__(self):
+            self.weights, self.means = [], []
+
+        def on_train_epoch_end(self, trainer, pl_module):
+            self.weights.append([p.detach().clone() for p in pl_module.net.parameters()])
+            self.means.append(pl_module._ema_updates)
+
+    ends = EpochEnds()
+    cfg = model_cfg(compose_cfg, "span", "+model.average_from_epoch=2", "model.net.k=2", "model.net.hidden=8")
+    module, trainer = tiny_fit(cfg, synthetic, tmp_path, epochs=4, batches=2, callbacks=(ends,))
+    assert ends.means == [0, 1, 2, 3]  # epoch 1 not in the mean; each later epoch in it by its own end
+    with module.averaged():
+        averaged = [p.detach().clone() for p in module.net.parameters()]
+    for i, avg in enumerate(averaged):
+        torch.testing.assert_close(avg, torch.stack([w[i] for w in ends.weights[1:]]).mean(0))
+    assert all(torch.equal(p, w) for p, w in zip(module.net.parameters(), ends.weights[-1]))  # raw weights back
+    path = tmp_path / "m.ckpt"
+    trainer.save_checkpoint(path)
+    resumed = build_module(cfg)
+    resumed.on_load_checkpoint(torch.load(path, weights_only=True))
+    assert resumed._ema_updates == 3
+    for a, b in zip(resumed._ema, averaged):
+        torch.testing.assert_close(a, b)
+    assert not resumed.selectable(1) and resumed.selectable(2)
+
+
+@pytest.mark.parametrize("extra, needle", [(("+model.average_from_epoch=-1",), "integer >= 0"),
+                                           (("+model.average_from_epoch=1.5",), "integer >= 0"),
+                                           (("+model.average_from_epoch=10", "model.ema_decay=0.9"), "keep one")])
+def test_uniform_average_bad_values_fail(compose_cfg, extra, needle):
+    with pytest.raises(ValueError, match=f"average_from_epoch.*{needle}"):
+        build_module(model_cfg(compose_cfg, "span", *extra))
 
 
 def test_weight_average_is_a_two_point_lerp():

@@ -23,7 +23,8 @@ class SequenceModule(L.LightningModule):
                  joint_weight: float = 1.0, lr: float = 1e-3, alpha_warmup_epochs: int = 0,
                  stage1_fraction: float = 0.5, chunk: int = 0, net_config: Optional[dict] = None,
                  image_size: int = 64, channels_last: bool = True, joint_feedback: float = 0.0,
-                 initial_state: str = "zero", lr_schedule: str = "constant", ema_decay: float = 0.0):
+                 initial_state: str = "zero", lr_schedule: str = "constant", ema_decay: float = 0.0,
+                 average_from_epoch: int = 0):
         super().__init__()
         if alpha < 0:
             raise ValueError(f"model.alpha={alpha}: the point-loss weight must be >= 0")
@@ -38,6 +39,12 @@ class SequenceModule(L.LightningModule):
             raise ValueError(f"model.lr_schedule={lr_schedule!r}: use one of {', '.join(LR_SCHEDULES)}")
         if not 0.0 <= ema_decay < 1.0:
             raise ValueError(f"model.ema_decay={ema_decay} must lie in [0, 1) (0 = off; 0.995 averages ~200 steps)")
+        if isinstance(average_from_epoch, bool) or not isinstance(average_from_epoch, int) or average_from_epoch < 0:
+            raise ValueError(f"model.average_from_epoch={average_from_epoch!r} must be an integer >= 0 (0 = off; "
+                             "n = the uniform mean of the weights at the end of epoch n and every epoch after it)")
+        if average_from_epoch and ema_decay:
+            raise ValueError(f"model.average_from_epoch={average_from_epoch} and model.ema_decay={ema_decay} are two "
+                             "weight averages: keep one (model.ema_decay=0 or model.average_from_epoch=0)")
         if initial_state == "learned":
             net.recurrent.learn_initial_state()
         self.joint_feedback = joint_feedback
@@ -56,6 +63,11 @@ class SequenceModule(L.LightningModule):
         # weights is what selection rolls out and what model.ckpt holds. Kept outside the state_dict, so the
         # checkpoint's `net` stays the one set of weights a loader builds.
         self.ema_decay = float(ema_decay)
+        # Or a uniform mean of the end-of-epoch weights from epoch average_from_epoch on (stochastic weight
+        # averaging's mean, our choice): the untaught positions of a picking draw switch on and off between
+        # checkpoints 10 epochs apart, and the mean of those checkpoints holds them between (results/README.md,
+        # session 45). Kept in the same slots as the moving average.
+        self.average_from_epoch = int(average_from_epoch)
         self._ema: Optional[list[torch.Tensor]] = None
         self._ema_updates = 0
         self._ema_swapped = False
@@ -63,7 +75,8 @@ class SequenceModule(L.LightningModule):
         self.save_hyperparameters({"name": name, "alpha": alpha, "image_weight": image_weight,
                                    "joint_weight": joint_weight, "lr": lr, "alpha_warmup_epochs": alpha_warmup_epochs,
                                    "stage1_fraction": stage1_fraction, "chunk": chunk, "joint_feedback": joint_feedback,
-                                   "initial_state": initial_state, "lr_schedule": lr_schedule, "ema_decay": ema_decay, "net_config": net_config or {}, "image_size": image_size})
+                                   "initial_state": initial_state, "lr_schedule": lr_schedule, "ema_decay": ema_decay,
+                                   "average_from_epoch": average_from_epoch, "net_config": net_config or {}, "image_size": image_size})
         self.register_buffer("joint_bounds", torch.zeros(2, net.joint_dim))
         self.register_buffer("bounds_set", torch.tensor(False))
         self.augmentation = None
@@ -79,12 +92,14 @@ class SequenceModule(L.LightningModule):
         # over what the killed segment saved; a module loaded for evaluation has nothing of its own.
         self.spanexp_meta = {**checkpoint.get("spanexp", {}), **self.spanexp_meta}
         ema = checkpoint.get("spanexp_ema")
-        if ema is not None and self.ema_decay > 0:
+        if ema is not None and (self.ema_decay > 0 or self.average_from_epoch > 0):
             self._ema = [t.clone() for t in ema["weights"]]
             self._ema_updates = int(ema["updates"])
 
     # --- weight average ------------------------------------------------------------------------------
     def on_train_batch_end(self, outputs, batch, batch_idx) -> None:
+        if self.average_from_epoch > 0:
+            self._add_to_mean(batch_idx)
         if self.ema_decay <= 0:
             return
         params = [p.detach() for p in self.net.parameters()]
@@ -97,9 +112,27 @@ class SequenceModule(L.LightningModule):
                 avg.lerp_(p, 1.0 - decay)
         self._ema_updates += 1
 
+    def _add_to_mean(self, batch_idx: int) -> None:
+        # At the epoch's last batch, not in on_train_epoch_end: Lightning calls the callbacks' epoch-end hooks
+        # (selection, last.ckpt) before the module's, and they must see this epoch in the mean.
+        if batch_idx + 1 != self.trainer.num_training_batches or self.current_epoch + 1 < self.average_from_epoch:
+            return
+        params = [p.detach() for p in self.net.parameters()]
+        if self._ema is None:
+            self._ema = [p.clone() for p in params]
+        else:
+            with torch.no_grad():
+                for avg, p in zip(self._ema, params):
+                    avg.lerp_(p, 1.0 / (self._ema_updates + 1))
+        self._ema_updates += 1
+
     @property
     def has_average(self) -> bool:
         return self._ema is not None
+
+    def selectable(self, epoch: int) -> bool:
+        """Whether selection may keep this epoch's net: with average_from_epoch, only the mean's."""
+        return epoch >= self.average_from_epoch
 
     @contextmanager
     def averaged(self) -> Iterator[None]:

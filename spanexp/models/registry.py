@@ -10,7 +10,8 @@ from .base import SequenceNet
 from .module import SequenceModule
 
 MODULE_KEYS = ("alpha", "image_weight", "joint_weight", "lr", "alpha_warmup_epochs", "stage1_fraction", "chunk",
-               "joint_feedback", "initial_state", "lr_schedule", "ema_decay")
+               "joint_feedback", "initial_state", "lr_schedule", "ema_decay",
+               "average_from_epoch")
 
 
 def build_net(net_cfg: Mapping[str, Any]) -> SequenceNet:

@@ -23,7 +23,7 @@ from .redraw import RedrawRule
 from .resume import save_checkpoint
 
 SELECTED = "selected.ckpt"
-SELECTED_RAW = "selected_raw.ckpt"  # with model.ema_decay > 0: the best checkpoint of the raw (not averaged) weights
+SELECTED_RAW = "selected_raw.ckpt"  # with a weight average: the best checkpoint of the raw (not averaged) weights
 
 
 class ClosedLoopSelection(Callback):
@@ -67,7 +67,11 @@ class ClosedLoopSelection(Callback):
                     self.history[-1]["start_nearest_point_px_raw"] = raw[1]
             pl_module.log("select/success", success, on_epoch=True)
             score = (success, -loss)
-            if self.best is None or score > self.best:
+            if not pl_module.selectable(epoch):  # before model.average_from_epoch: the raw weights' check
+                self.history[-1]["before_average"] = True
+                if self.raw_rollouts:
+                    self._keep_raw(trainer, score)
+            elif self.best is None or score > self.best:
                 self.best = score
                 save_checkpoint(trainer, self.path)
                 self.history[-1]["selected"] = True
@@ -100,11 +104,13 @@ class ClosedLoopSelection(Callback):
 
     def _select_raw(self, trainer, pl_module, loss: float) -> tuple[float, dict[str, float]]:
         success, points = self.rollouts(pl_module)
-        score = (success, -loss)
+        self._keep_raw(trainer, (success, -loss))
+        return success, points
+
+    def _keep_raw(self, trainer, score: tuple[float, float]) -> None:
         if self.best_raw is None or score > self.best_raw:
             self.best_raw = score
             save_checkpoint(trainer, self.path.with_name(SELECTED_RAW))
-        return success, points
 
     def rollouts(self, pl_module) -> tuple[float, dict[str, float]]:
         """Closed-loop success over the taught trials, and, for a net with attention points, each task

@@ -268,6 +268,10 @@ def validate_trainer(cfg: DictConfig) -> None:
     if keep > tc.max_epochs:
         raise ConfigError(f"trainer.keep_every_n_epochs={keep} is more than trainer.max_epochs={tc.max_epochs}, so no "
                           f"epoch checkpoint would be kept: give at most {tc.max_epochs}")
+    average = cfg.model.get("average_from_epoch") or 0
+    if isinstance(average, int) and average > tc.max_epochs:
+        raise ConfigError(f"model.average_from_epoch={average} is past trainer.max_epochs={tc.max_epochs}, so no "
+                          f"epoch would be averaged: give at most {tc.max_epochs} (0 = off)")
     if not float(tc.get("gradient_clip_val") or 0.0) >= 0.0:
         raise ConfigError(f"trainer.gradient_clip_val={tc.gradient_clip_val!r} must be >= 0 (0 or null = no clipping)")
 

@@ -66,8 +66,9 @@ def train_key(cfg: DictConfig, dataset: ds.Dataset) -> dict:
     if selection.get("every_n_epochs", 0) > 0:  # selection rolls out like evaluation does
         selection = dict(selection, **specs.selection_rollout(cfg))
     model = specs.plain(cfg.model)
-    if not model.get("ema_decay"):  # off: the key of trainings made before the option existed
-        model.pop("ema_decay", None)
+    for name in ("ema_decay", "average_from_epoch"):
+        if not model.get(name):  # off: the key of trainings made before the option existed
+            model.pop(name, None)
     augmentation = specs.plain(cfg.augmentation)
     for name, also in (("patches", ()), ("decoys", ("decoy_rgb",))):
         if not augmentation.get(name):  # off: the key of trainings made before the option existed
