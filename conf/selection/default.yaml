@@ -5,8 +5,9 @@ every_n_epochs: 10
 start_epoch: 20
 trials_per_position: 2
 seed: 50000
-raw_rollouts: true      # with model.ema_decay > 0, also roll out the raw weights at every check (success_raw,
-                        # selected_raw.ckpt): doubles selection's time; false skips it. Not part of the training key.
+raw_rollouts: true      # with a weight average (model.ema_decay > 0, +model.average_from_epoch), also roll out the raw
+                        # weights at every check (success_raw, selected_raw.ckpt): doubles selection's time once the
+                        # average exists; false skips it. Not part of the training key.
 redraw:                 # start over from a new draw when, at selection check `epoch`, the attention points miss one of
                         # `objects` (mean distance to the nearest point over the first 10 frames of the check's rollouts
                         # > max_px): every failed pick-and-place training had no point on the sheet (results/README.md,
