@@ -349,6 +349,8 @@ def test_uniform_average_is_selected_only_from_its_epoch_and_is_out_of_the_key_w
     assert stages.train_key(cfg, dataset)["model"]["average_from_epoch"] == 2
     assert stages.train_key(compose_cfg("run", [*tiny, "+model.average_from_epoch=0"]), dataset) == \
         stages.train_key(compose_cfg("run", tiny), dataset)  # off keeps the keys of earlier trainings
+    assert stages.train_key(compose_cfg("run", [*tiny, "+model.weight_decay=0"]), dataset) == \
+        stages.train_key(compose_cfg("run", tiny), dataset)
     with pytest.raises(specs.ConfigError, match="average_from_epoch=4 is past trainer.max_epochs=3"):
         stages.train_stage(compose_cfg("run", [*tiny, "+model.average_from_epoch=4"]), progress=False)
 

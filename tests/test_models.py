@@ -253,6 +253,26 @@ def test_uniform_average_bad_values_fail(compose_cfg, extra, needle):
         build_module(model_cfg(compose_cfg, "span", *extra))
 
 
+def test_weight_decay_shrinks_the_conv_and_linear_weights_only_and_off_is_plain_adam(compose_cfg):
+    on = build_module(model_cfg(compose_cfg, "span", "+model.weight_decay=0.5", "model.net.k=2", "model.net.hidden=8"))
+    optimizer = on.configure_optimizers()
+    assert isinstance(optimizer, torch.optim.AdamW)
+    decayed, kept = optimizer.param_groups
+    assert decayed["weight_decay"] == 0.5 and kept["weight_decay"] == 0.0
+    assert all(p.dim() >= 2 for p in decayed["params"]) and all(p.dim() < 2 for p in kept["params"])
+    assert len(decayed["params"]) + len(kept["params"]) == len(list(on.parameters()))
+    before = [p.detach().clone() for p in decayed["params"]]
+    for p in on.parameters():
+        p.grad = torch.zeros_like(p)
+    optimizer.step()  # zero gradients: only the decay moves a weight, by lr * weight_decay of itself
+    for b, p in zip(before, decayed["params"]):
+        torch.testing.assert_close(p.detach(), b * (1.0 - on.lr * 0.5))
+    off = build_module(model_cfg(compose_cfg, "span", "model.net.k=2", "model.net.hidden=8")).configure_optimizers()
+    assert type(off) is torch.optim.Adam and off.param_groups[0]["weight_decay"] == 0
+    with pytest.raises(ValueError, match="weight_decay=-1.0 must be >= 0"):
+        build_module(model_cfg(compose_cfg, "span", "+model.weight_decay=-1.0"))
+
+
 def test_weight_average_is_a_two_point_lerp():
     from spanexp.models.module import SequenceModule
 

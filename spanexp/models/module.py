@@ -24,7 +24,7 @@ class SequenceModule(L.LightningModule):
                  stage1_fraction: float = 0.5, chunk: int = 0, net_config: Optional[dict] = None,
                  image_size: int = 64, channels_last: bool = True, joint_feedback: float = 0.0,
                  initial_state: str = "zero", lr_schedule: str = "constant", ema_decay: float = 0.0,
-                 average_from_epoch: int = 0):
+                 average_from_epoch: int = 0, weight_decay: float = 0.0):
         super().__init__()
         if alpha < 0:
             raise ValueError(f"model.alpha={alpha}: the point-loss weight must be >= 0")
@@ -45,6 +45,9 @@ class SequenceModule(L.LightningModule):
         if average_from_epoch and ema_decay:
             raise ValueError(f"model.average_from_epoch={average_from_epoch} and model.ema_decay={ema_decay} are two "
                              "weight averages: keep one (model.ema_decay=0 or model.average_from_epoch=0)")
+        if not float(weight_decay) >= 0.0:
+            raise ValueError(f"model.weight_decay={weight_decay} must be >= 0 (0 = off: Adam; > 0: AdamW's decoupled "
+                             "decay of the conv and linear weights)")
         if initial_state == "learned":
             net.recurrent.learn_initial_state()
         self.joint_feedback = joint_feedback
@@ -58,6 +61,7 @@ class SequenceModule(L.LightningModule):
         self.alpha, self.alpha_warmup_epochs = alpha, alpha_warmup_epochs
         self.lr, self.chunk, self.stage1_fraction = lr, chunk, stage1_fraction
         self.lr_schedule = lr_schedule
+        self.weight_decay = float(weight_decay)
         # An exponential moving average of the weights (our choice; the paper is silent): closed-loop success
         # swings between checkpoints 10 epochs apart under a constant Adam rate, and the average of the recent
         # weights is what selection rolls out and what model.ckpt holds. Kept outside the state_dict, so the
@@ -76,7 +80,8 @@ class SequenceModule(L.LightningModule):
                                    "joint_weight": joint_weight, "lr": lr, "alpha_warmup_epochs": alpha_warmup_epochs,
                                    "stage1_fraction": stage1_fraction, "chunk": chunk, "joint_feedback": joint_feedback,
                                    "initial_state": initial_state, "lr_schedule": lr_schedule, "ema_decay": ema_decay,
-                                   "average_from_epoch": average_from_epoch, "net_config": net_config or {}, "image_size": image_size})
+                                   "average_from_epoch": average_from_epoch, "weight_decay": weight_decay,
+                                   "net_config": net_config or {}, "image_size": image_size})
         self.register_buffer("joint_bounds", torch.zeros(2, net.joint_dim))
         self.register_buffer("bounds_set", torch.tensor(False))
         self.augmentation = None
@@ -237,8 +242,18 @@ class SequenceModule(L.LightningModule):
             if stage != self.net.stage:
                 self.net.set_stage(stage)
 
+    def _optimizer(self) -> torch.optim.Optimizer:
+        if self.weight_decay <= 0:
+            return torch.optim.Adam(self.parameters(), lr=self.lr)
+        # AdamW's decay on the conv and linear weights only (not biases, the softmax temperature or the LSTM's
+        # initial state): a limit on how sharply the net can map a point's position to a motion (our choice).
+        decay = [p for p in self.parameters() if p.dim() >= 2]
+        rest = [p for p in self.parameters() if p.dim() < 2]
+        return torch.optim.AdamW([{"params": decay, "weight_decay": self.weight_decay},
+                                  {"params": rest, "weight_decay": 0.0}], lr=self.lr)
+
     def configure_optimizers(self):
-        optimizer = torch.optim.Adam(self.parameters(), lr=self.lr)
+        optimizer = self._optimizer()
         if self.lr_schedule == "constant":
             return optimizer
         epochs = max(1, int(self.trainer.max_epochs or 1))

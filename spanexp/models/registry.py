@@ -11,7 +11,7 @@ from .module import SequenceModule
 
 MODULE_KEYS = ("alpha", "image_weight", "joint_weight", "lr", "alpha_warmup_epochs", "stage1_fraction", "chunk",
                "joint_feedback", "initial_state", "lr_schedule", "ema_decay",
-               "average_from_epoch")
+               "average_from_epoch", "weight_decay")
 
 
 def build_net(net_cfg: Mapping[str, Any]) -> SequenceNet:

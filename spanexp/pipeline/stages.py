@@ -66,7 +66,7 @@ def train_key(cfg: DictConfig, dataset: ds.Dataset) -> dict:
     if selection.get("every_n_epochs", 0) > 0:  # selection rolls out like evaluation does
         selection = dict(selection, **specs.selection_rollout(cfg))
     model = specs.plain(cfg.model)
-    for name in ("ema_decay", "average_from_epoch"):
+    for name in ("ema_decay", "average_from_epoch", "weight_decay"):
         if not model.get(name):  # off: the key of trainings made before the option existed
             model.pop(name, None)
     augmentation = specs.plain(cfg.augmentation)
