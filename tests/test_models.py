@@ -269,8 +269,9 @@ def test_weight_decay_shrinks_the_conv_and_linear_weights_only_and_off_is_plain_
         torch.testing.assert_close(p.detach(), b * (1.0 - on.lr * 0.5))
     off = build_module(model_cfg(compose_cfg, "span", "model.net.k=2", "model.net.hidden=8")).configure_optimizers()
     assert type(off) is torch.optim.Adam and off.param_groups[0]["weight_decay"] == 0
-    with pytest.raises(ValueError, match="weight_decay=-1.0 must be >= 0"):
-        build_module(model_cfg(compose_cfg, "span", "+model.weight_decay=-1.0"))
+    for bad in ("-1.0", "abc"):
+        with pytest.raises(ValueError, match=f"weight_decay={bad} must be >= 0"):
+            build_module(model_cfg(compose_cfg, "span", f"+model.weight_decay={bad}"))
 
 
 def test_weight_average_is_a_two_point_lerp():

@@ -45,7 +45,7 @@ class SequenceModule(L.LightningModule):
         if average_from_epoch and ema_decay:
             raise ValueError(f"model.average_from_epoch={average_from_epoch} and model.ema_decay={ema_decay} are two "
                              "weight averages: keep one (model.ema_decay=0 or model.average_from_epoch=0)")
-        if not float(weight_decay) >= 0.0:
+        if isinstance(weight_decay, bool) or not isinstance(weight_decay, (int, float)) or not weight_decay >= 0.0:
             raise ValueError(f"model.weight_decay={weight_decay} must be >= 0 (0 = off: Adam; > 0: AdamW's decoupled "
                              "decay of the conv and linear weights)")
         if initial_state == "learned":
