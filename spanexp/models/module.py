@@ -1,5 +1,6 @@
 """One LightningModule for every net: the paper's loss g = w_i g_i + w_a g_a + alpha g_f
-(each term logged), Adam, the joint bounds kept in the checkpoint, DSAE's two stages."""
+(each term logged), Adam (AdamW with model.weight_decay), the weight averages, the joint bounds kept in the
+checkpoint, DSAE's two stages."""
 from __future__ import annotations
 
 from contextlib import contextmanager
