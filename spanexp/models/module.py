@@ -104,32 +104,25 @@ class SequenceModule(L.LightningModule):
 
     # --- weight average ------------------------------------------------------------------------------
     def on_train_batch_end(self, outputs, batch, batch_idx) -> None:
-        if self.average_from_epoch > 0:
-            self._add_to_mean(batch_idx)
-        if self.ema_decay <= 0:
-            return
-        params = [p.detach() for p in self.net.parameters()]
-        if self._ema is None:
-            self._ema = [p.clone() for p in params]
-        # Short memory early on (as timm's and diffusion_policy's EMA warm up), ema_decay once past ~200 steps.
-        decay = min(self.ema_decay, (1.0 + self._ema_updates) / (10.0 + self._ema_updates))
-        with torch.no_grad():
-            for avg, p in zip(self._ema, params):
-                avg.lerp_(p, 1.0 - decay)
-        self._ema_updates += 1
+        if self.ema_decay > 0:
+            # Short memory early on (as timm's and diffusion_policy's EMA warm up), ema_decay once past ~200 steps.
+            decay = min(self.ema_decay, (1.0 + self._ema_updates) / (10.0 + self._ema_updates))
+            self._fold_in(1.0 - decay)
+        # The mean takes each epoch's weights at its last batch, not in on_train_epoch_end: Lightning calls the
+        # callbacks' epoch-end hooks (selection, last.ckpt) before the module's, and they must see this epoch.
+        elif (self.average_from_epoch > 0 and batch_idx + 1 == self.trainer.num_training_batches
+              and self.current_epoch + 1 >= self.average_from_epoch):
+            self._fold_in(1.0 / (self._ema_updates + 1))
 
-    def _add_to_mean(self, batch_idx: int) -> None:
-        # At the epoch's last batch, not in on_train_epoch_end: Lightning calls the callbacks' epoch-end hooks
-        # (selection, last.ckpt) before the module's, and they must see this epoch in the mean.
-        if batch_idx + 1 != self.trainer.num_training_batches or self.current_epoch + 1 < self.average_from_epoch:
-            return
+    def _fold_in(self, weight: float) -> None:
+        """Move the average `weight` of the way to the net's weights (the first call copies them)."""
         params = [p.detach() for p in self.net.parameters()]
         if self._ema is None:
             self._ema = [p.clone() for p in params]
         else:
             with torch.no_grad():
                 for avg, p in zip(self._ema, params):
-                    avg.lerp_(p, 1.0 / (self._ema_updates + 1))
+                    avg.lerp_(p, weight)
         self._ema_updates += 1
 
     @property
