@@ -21,6 +21,8 @@ def test_along_evaluates_each_kept_checkpoint_and_model_ckpt_once(compose_cfg, t
     assert len(evals) == 3                                   # one cached evaluation per checkpoint
     assert [r["epoch"] for r in along.along(run_dir, first=2, extra=extra)] == [2, "model"]
     assert sorted(p for p in (tmp_path / "runs" / "eval").iterdir() if p.is_dir()) == evals   # read back from the cache
+    cfg = along.eval_config(run_dir / "model.ckpt", "dark", 5, [*extra, "task=pick_place"])  # the user's task wins
+    assert (cfg.task.name, cfg.situation.name, cfg.eval.seed, cfg.model.name) == ("pick_place", "dark", 5, "span")
 
 
 @pytest.mark.parametrize("argv, needle", [

@@ -1,6 +1,6 @@
 """Success per position at the checkpoints kept along one training (`trainer.keep_every_n_epochs`).
 
-    python -m spanexp.eval.along <run_dir> [--from 200] [--to 250] [--seed 777] [--situation default]
+    python -m spanexp.eval.along <run_dir> [--from 200] [--to 250] [--seed 777] [--situation default] [overrides]
 
 A selected `model.ckpt` is one draw from a path along which the untaught positions are often won and
 lost from one kept checkpoint to the next (results/README.md, sessions 44-47), so a recipe change is
@@ -45,8 +45,12 @@ def eval_config(ckpt: Path, situation: str, seed: int, extra: list[str]):
     from ..models.registry import load_checkpoint
 
     meta = load_checkpoint(str(ckpt))[1]
-    overrides = [f"task={meta.get('task', {}).get('name', 'picking')}", f"model={meta['model'].get('name', 'span')}",
-                 f"situation={situation}", f"ckpt_path={ckpt}", f"eval.seed={seed}", "eval.videos=false", *extra]
+    own = {"task": meta.get("task", {}).get("name", "picking"), "model": meta["model"].get("name", "span")}
+    given = {o.split("=", 1)[0] for o in extra}
+    # `task=<file>` or `model=<file>` among the overrides wins: a training on one's own episodes may carry a task
+    # name that no conf/task file has
+    overrides = [f"{k}={v}" for k, v in own.items() if k not in given]
+    overrides += [f"situation={situation}", f"ckpt_path={ckpt}", f"eval.seed={seed}", "eval.videos=false", *extra]
     with initialize_config_dir(config_dir=CONFIG_PATH, version_base="1.3"):
         return compose(config_name="eval", overrides=overrides)
 
