@@ -11,16 +11,15 @@ conf/eval/default.yaml) must not be used to choose a recipe, so it is refused he
 from __future__ import annotations
 
 import argparse
-import re
 import sys
 from pathlib import Path
 
 from omegaconf import OmegaConf
 
 from ..cli.common import CONFIG_PATH, USER_ERRORS
+from ..pipeline.resume import kept_name
 
 DEV_SEED = 777
-KEPT = re.compile(r"epoch_(\d{3,})\.ckpt$")
 
 
 def kept_checkpoints(run_dir: Path, first: int = 0, last: int | None = None) -> list[tuple[int, Path]]:
@@ -29,13 +28,20 @@ def kept_checkpoints(run_dir: Path, first: int = 0, last: int | None = None) -> 
     if not folder.is_dir():
         raise FileNotFoundError(f"{run_dir} has no checkpoints/ folder: give the run directory of a spanexp-train run "
                                 "(the folder that holds train.json)")
-    found = sorted((int(m.group(1)), p) for p in folder.iterdir() if (m := KEPT.search(p.name)))
+    found = sorted((e, p) for p in folder.glob("epoch_*.ckpt") if (e := _epoch(p.name)) is not None)
     chosen = [(e, p) for e, p in found if e >= first and (last is None or e <= last)]
     if not chosen:
         span = f"{found[0][0]}-{found[-1][0]}" if found else "none"
         raise FileNotFoundError(f"{folder} has no kept checkpoint epoch_NNN.ckpt in epochs {first}-{last or 'end'} "
                                 f"(kept: {span}); train with trainer.keep_every_n_epochs=<n> to keep them")
     return chosen
+
+
+
+def _epoch(name: str) -> int | None:
+    """The epochs done of a file `trainer.keep_every_n_epochs` kept (named by `kept_name`), else None."""
+    digits = name[len("epoch_"):-len(".ckpt")]
+    return int(digits) if digits.isdigit() and kept_name(int(digits)) == name else None
 
 
 def eval_config(ckpt: Path, situation: str, seed: int, extra: list[str]):
