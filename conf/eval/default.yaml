@@ -11,3 +11,5 @@ precision: auto                 # policy inference: bf16 autocast (0.8-1.2 ms/st
 threads: 1                      # torch threads per rollout process
 n_workers: auto                 # rollout processes; auto = cores / threads (here 2), 1 under threads=one or joblib
 videos: true                    # one MP4 per block position with attention points, a Fig. 5 strip, LSTM PCA
+ensemble: []                    # more checkpoints (files) whose next joint targets are averaged with ckpt_path's at every
+                                # step, each net with its own LSTM state (our choice; the paper runs one net); [] = one net

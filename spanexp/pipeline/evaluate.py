@@ -50,12 +50,34 @@ def make_policy(cfg: DictConfig, env, ckpt: Optional[Path]):
     from ..models.registry import load_checkpoint
     from ..policy.model_policy import ModelPolicy
 
-    module, meta = load_checkpoint(str(ckpt))
-    check_checkpoint(cfg, meta, ckpt)
     import torch
 
     torch.set_num_threads(int(cfg.eval.threads))
-    return ModelPolicy(module, input_mix=float(cfg.eval.input_mix), precision=specs.eval_precision(cfg))
+    policies = []
+    for path in [ckpt, *ensemble_paths(cfg)]:
+        module, meta = load_checkpoint(str(path))
+        check_checkpoint(cfg, meta, path)
+        policies.append(ModelPolicy(module, input_mix=float(cfg.eval.input_mix), precision=specs.eval_precision(cfg)))
+    if len(policies) == 1:
+        return policies[0]
+    from ..policy.ensemble import EnsemblePolicy
+
+    return EnsemblePolicy(policies)
+
+
+def ensemble_paths(cfg: DictConfig) -> list[Path]:
+    """eval.ensemble: more checkpoints whose joint targets are averaged with ckpt_path's (empty = one net)."""
+    given = cfg.eval.get("ensemble") or []
+    if isinstance(given, str) or not all(isinstance(p, str) for p in given):
+        raise specs.ConfigError(f"eval.ensemble={given!r}: give a list of checkpoint files, "
+                                "e.g. eval.ensemble=[run/checkpoints/epoch_140.ckpt,run/checkpoints/epoch_130.ckpt]")
+    if given and str(cfg.policy) != "model":
+        raise specs.ConfigError(f"eval.ensemble pools trained nets, but policy={cfg.policy}: leave it empty")
+    missing = [p for p in given if not Path(p).is_file()]
+    if missing:
+        raise FileNotFoundError(f"eval.ensemble: {', '.join(missing)} not found: give checkpoint files written by "
+                                "spanexp-train (model.ckpt or checkpoints/epoch_NNN.ckpt)")
+    return [Path(p) for p in given]
 
 
 def check_checkpoint(cfg: DictConfig, meta: dict, ckpt: Path) -> None:
@@ -75,6 +97,10 @@ def check_checkpoint(cfg: DictConfig, meta: dict, ckpt: Path) -> None:
 def eval_key(cfg: DictConfig, ckpt: Optional[Path]) -> dict:
     ev = {k: v for k, v in specs.plain(cfg.eval).items() if k != "n_workers"}  # same trials, any worker count
     ev["precision"] = specs.eval_precision(cfg)  # auto: what this CPU runs
+    if ev.get("ensemble"):  # by content, as ckpt; absent when empty, so one net's key is what it was
+        ev["ensemble"] = [io.sha256_file(p) for p in ensemble_paths(cfg)]
+    else:
+        ev.pop("ensemble", None)
     return {"format": RESULT_FORMAT, "policy": str(cfg.policy), "ckpt": io.sha256_file(ckpt) if ckpt else None,
             "task": specs.plain(cfg.task), "situation": specs.plain(cfg.situation), "eval": ev}
 
@@ -254,6 +280,7 @@ def _result(cfg, ckpt, records, rates, intervals, seconds, figures, extra) -> di
         "alpha": float(cfg.model.get("alpha", 0.0)) if cfg.policy == "model" else None,
         "seed": int(cfg.seed), "sweep": cfg.get("sweep_name"),
         "checkpoint": str(ckpt) if ckpt else None,
+        **({"ensemble": [str(p) for p in ensemble_paths(cfg)]} if cfg.eval.get("ensemble") else {}),
         "config": specs.plain(cfg),
         "trials": records,
         "success_rate": rates, "interval_99": intervals,

@@ -1,0 +1,76 @@
+"""`eval.ensemble`: several checkpoints' joint targets averaged at every closed-loop step."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from spanexp.pipeline import specs, stages
+
+
+class _Fixed:
+    """A policy that always sends the same targets, and counts its resets."""
+
+    def __init__(self, value, dim=3):
+        self.value, self.joint_dim, self.resets = value, dim, 0
+        self.name, self.net = "span", None
+
+    def reset(self, context=None):
+        self.resets += 1
+
+    def act(self, image, joints):
+        return np.full(self.joint_dim, self.value)
+
+    @property
+    def info(self):
+        return {"points": np.array([self.value])}
+
+
+def test_ensemble_sends_the_mean_and_shows_the_first_nets_info():
+    from spanexp.policy.ensemble import EnsemblePolicy
+
+    a, b = _Fixed(1.0), _Fixed(4.0)
+    ens = EnsemblePolicy([a, b])
+    ens.reset()
+    assert (a.resets, b.resets) == (1, 1)
+    assert np.allclose(ens.act(np.zeros((4, 4, 3), np.uint8), np.zeros(3)), 2.5)
+    assert ens.info["points"][0] == 1.0
+    with pytest.raises(ValueError, match="at least 2 policies"):
+        EnsemblePolicy([a])
+    with pytest.raises(ValueError, match="different joint counts"):
+        EnsemblePolicy([a, _Fixed(0.0, dim=4)])
+
+
+def test_an_ensemble_of_one_net_twice_rolls_out_as_that_net(compose_cfg, tmp_path):
+    """The pooled loop is the single net's loop (the mean of equal targets is those targets), its
+    result names every checkpoint, and one net's evaluation key is what it was before the option."""
+    tiny = ["task.demos.per_position=1", "trainer=smoke", "trainer.max_epochs=2", "selection=off", "preview=false",
+            "logger=none"]
+    run_dir = stages.train_stage(compose_cfg("train", [*tiny, "trainer.keep_every_n_epochs=1"]), progress=False).parent
+    first = run_dir / "checkpoints" / "epoch_001.ckpt"
+    base = [f"ckpt_path={run_dir / 'model.ckpt'}", "eval.positions=[A,B]", "eval.trials_per_position=1",
+            "eval.n_workers=1", "eval.videos=false"]
+    one, one_path = stages.eval_stage(compose_cfg("eval", base), progress=False)
+    twice, twice_path = stages.eval_stage(
+        compose_cfg("eval", [*base, f"eval.ensemble=[{run_dir / 'model.ckpt'}]"]), progress=False)
+    assert twice_path != one_path and twice["ensemble"] == [str(run_dir / "model.ckpt")]
+    assert "ensemble" not in one
+    assert twice["trials"] == one["trials"]
+    pooled, _ = stages.eval_stage(compose_cfg("eval", [*base, f"eval.ensemble=[{first}]"]), progress=False)
+    assert len(pooled["trials"]) == 2 and pooled["ensemble"] == [str(first)]
+
+    from spanexp.pipeline.evaluate import eval_key
+
+    assert "ensemble" not in eval_key(compose_cfg("eval", base), run_dir / "model.ckpt")["eval"]
+
+
+def test_bad_ensembles_are_refused_by_name(compose_cfg, tmp_path):
+    from spanexp.pipeline.evaluate import ensemble_paths
+
+    with pytest.raises(FileNotFoundError, match=r"eval.ensemble: .*nope.ckpt not found"):
+        ensemble_paths(compose_cfg("eval", [f"eval.ensemble=[{tmp_path / 'nope.ckpt'}]"]))
+    real = tmp_path / "a.ckpt"
+    real.write_bytes(b"")
+    with pytest.raises(specs.ConfigError, match="policy=expert: leave it empty"):
+        ensemble_paths(compose_cfg("eval", ["policy=expert", f"eval.ensemble=[{real}]"]))
+    with pytest.raises(specs.ConfigError, match="give a list of checkpoint files"):
+        ensemble_paths(compose_cfg("eval", [f"eval.ensemble={real}"]))
