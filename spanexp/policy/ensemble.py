@@ -6,7 +6,9 @@ one kept checkpoint and lost at the next, 10 epochs apart, the losing nets drift
 taught neighbour's motion or the other's (results/README.md, sessions 44-47); a uniform
 average of the weights holds such a position only at about its checkpoints' mean level
 (session 45). Averaging what the nets do, each with its own LSTM state, is the other way to
-pool them. The first net's `info` (its attention points and LSTM state) stands for the
+pool them. Measured (session 48): one training's late checkpoints pooled win what their members
+win on average; the nets of three trainings, which miss in different places, won more at four of
+five pools. The mean is not a vote: a pool can follow the one member that drifts. The first net's `info` (its attention points and LSTM state) stands for the
 ensemble in the videos and metrics: the nets' points are not in a common order."""
 from __future__ import annotations
 
