@@ -1,6 +1,8 @@
 """`eval.ensemble`: several checkpoints' joint targets averaged at every closed-loop step."""
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -74,3 +76,47 @@ def test_bad_ensembles_are_refused_by_name(compose_cfg, tmp_path):
         ensemble_paths(compose_cfg("eval", ["policy=expert", f"eval.ensemble=[{real}]"]))
     with pytest.raises(specs.ConfigError, match="give a list of checkpoint files"):
         ensemble_paths(compose_cfg("eval", [f"eval.ensemble={real}"]))
+
+
+def test_pool_seeds_trains_the_job_at_the_other_seeds_and_pools_those_nets(compose_cfg):
+    """`eval.pool_seeds=[1]` is the job's own training plus the same config's at seed 1 (the training
+    `seed=1` alone would make, so a sweep run at seeds 0 and 1 is found in the cache), rolled out as
+    one policy with the pooled checkpoint's hash in the evaluation key."""
+    tiny = ["task.demos.per_position=1", "trainer=smoke", "trainer.max_epochs=1", "selection=off", "preview=false",
+            "logger=none", "eval.positions=[B]", "eval.trials_per_position=1", "eval.n_workers=1",
+            "eval.videos=false"]
+    pooled, pooled_path = stages.eval_stage(compose_cfg("run", [*tiny, "eval.pool_seeds=[1]"]), progress=False)
+    seed1 = stages.train_stage(compose_cfg("run", [*tiny, "seed=1"]), progress=False)
+    assert pooled["ensemble"] == [str(seed1)] and pooled["pool"] == {"seeds": [1], "checkpoints": [str(seed1)]}
+    alone, alone_path = stages.eval_stage(compose_cfg("run", tiny), progress=False)
+    assert alone["checkpoint"] == pooled["checkpoint"] != str(seed1)
+    assert alone_path != pooled_path and "ensemble" not in alone and "pool" not in alone
+    again, again_path = stages.eval_stage(compose_cfg("run", [*tiny, "eval.pool_seeds=[1]"]), progress=False)
+    assert again_path == pooled_path and again["trials"] == pooled["trials"]
+
+    # archived, the pool keeps its other net (and stays apart from its first net's own result)
+    from spanexp.analysis import aggregate as agg
+    from spanexp.analysis.archive import archive, move
+
+    out = pooled_path.parents[3] / "archived"
+    archive(pooled_path.parents[1], out, folder="pool")
+    moved = out / "history" / "pool"
+    move(out / "pool", moved)
+    results, _ = agg.find_results([moved])
+    assert len(results) == 2
+    (mine,) = [r for r in results if r.get("ensemble")]
+    (link,) = mine["archived"]["ensemble"]
+    copy = (Path(mine["_path"]).parent / link).resolve()
+    assert copy.read_bytes() == seed1.read_bytes() and copy.with_name("train.json").is_file()
+
+
+@pytest.mark.parametrize("overrides, match", [
+    (["eval.pool_seeds=1"], "give a list of training seeds"),
+    (["eval.pool_seeds=[0,1]"], "without the job's own"),
+    (["eval.pool_seeds=[1,1]"], "each other training seed once"),
+    (["eval.pool_seeds=[1]", "policy=expert"], "policy=expert: leave it empty"),
+    (["eval.pool_seeds=[1]", "ckpt_path=x.ckpt"], "give the other nets' files as eval.ensemble"),
+])
+def test_bad_pool_seeds_are_refused_before_any_work(compose_cfg, overrides, match):
+    with pytest.raises(specs.ConfigError, match=match):
+        specs.validate_eval(compose_cfg("run", overrides))

@@ -28,7 +28,7 @@ def compose_sweep(name: str, root: Path, overrides: tuple = ()):
                        overrides=[f"hydra.searchpath=[file://{CONF}]", f"paths.root={root}", *overrides])
 
 
-@pytest.mark.parametrize("name", ["table1", "table2", "table3", "alpha", "genmap", "seeds"])
+@pytest.mark.parametrize("name", ["table1", "table2", "table3", "table3_pool", "alpha", "genmap", "seeds"])
 def test_sweep_composes_to_stated_job_count(name, tmp_path):
     cfg = compose_sweep(name, tmp_path)
     params = cfg.hydra.sweeper.params
@@ -287,12 +287,13 @@ def test_committed_results_point_at_committed_checkpoints():
     assert results, "no archived results under results/"
     missing = []
     for path in results:
-        rel = json.loads(path.read_text()).get("archived", {}).get("checkpoint")
-        if rel is None:
-            continue
-        ckpt = (path.parent / rel).resolve()
-        if not (ckpt.is_file() and ckpt.with_name("train.json").is_file()):
-            missing.append(f"{path.relative_to(ROOT)} -> {rel}")
+        archived = json.loads(path.read_text()).get("archived", {})
+        for rel in [archived.get("checkpoint"), *archived.get("ensemble", [])]:
+            if rel is None:
+                continue
+            ckpt = (path.parent / rel).resolve()
+            if not (ckpt.is_file() and ckpt.with_name("train.json").is_file()):
+                missing.append(f"{path.relative_to(ROOT)} -> {rel}")
     assert not missing, "archived checkpoint links that do not resolve:\n" + "\n".join(missing)
 
 

@@ -50,7 +50,8 @@ def find_results(roots: Iterable[str | os.PathLike]) -> tuple[list[dict], list[t
 def identity(r: dict) -> str:
     ev = r["config"].get("eval", {})
     return json.dumps([r["task"], r["model"], r["situation"], r.get("alpha"), r.get("seed"), r.get("checkpoint"),
-                       ev.get("positions"), ev.get("trials_per_position"), ev.get("seed"), ev.get("input_mix")],
+                       ev.get("positions"), ev.get("trials_per_position"), ev.get("seed"), ev.get("input_mix"),
+                       r.get("ensemble")],  # a pool led by a net is not that net
                       sort_keys=True, default=str)
 
 

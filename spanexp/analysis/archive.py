@@ -32,10 +32,11 @@ def _copy(src: Path, dst: Path) -> None:
 
 
 def checkpoint_dir(ckpt: Path, checkpoints: Path) -> Path:
-    """Where a training's checkpoint goes: its cache folder's name, or, where that name already
-    holds other weights (the same config trained again: another thread count, a resume), that
-    name plus the new weights' hash, so that no committed result loses the checkpoint it names."""
-    name = ckpt.parent.name
+    """Where a training's checkpoint goes: its cache folder's name (plus `-epoch_NNN` for a kept
+    checkpoint that an ensemble pooled), or, where that name already holds other weights (the
+    same config trained again: another thread count, a resume), that name plus the new weights'
+    hash, so that no committed result loses the checkpoint it names."""
+    name = ckpt.parent.name if ckpt.name == "model.ckpt" else f"{_run_dir(ckpt).name}-{ckpt.stem}"
     target = checkpoints / name
     if (target / "model.ckpt").is_file():
         digest = io.sha256_file(ckpt)
@@ -71,14 +72,27 @@ def archive_job(path: Path, result: dict, inputs: Path, out: Path, videos: bool 
             archived["figures"][name] = src.name
     ckpt = Path(result["checkpoint"]) if result.get("checkpoint") else None
     if ckpt is not None and ckpt.is_file():
-        train_dir = checkpoint_dir(ckpt, out / "checkpoints")
-        if not (train_dir / "model.ckpt").is_file():
-            _copy(ckpt, train_dir / "model.ckpt")
-            if (ckpt.parent / "train.json").is_file():
-                _copy(ckpt.parent / "train.json", train_dir / "train.json")
-        archived["checkpoint"] = os.path.relpath(train_dir / "model.ckpt", dest)
+        archived["checkpoint"] = _archive_checkpoint(ckpt, out / "checkpoints", dest)
+    pooled = [Path(p) for p in result.get("ensemble") or []]
+    if pooled and all(p.is_file() for p in pooled):  # the pool's other nets, so that it can be replayed too
+        archived["ensemble"] = [_archive_checkpoint(p, out / "checkpoints", dest) for p in pooled]
     io.write_json(dest / "result.json", dict(result, archived=archived))
     return dest
+
+
+def _run_dir(ckpt: Path) -> Path:
+    """The training folder of `<run>/model.ckpt` or `<run>/checkpoints/epoch_NNN.ckpt`."""
+    return ckpt.parent if ckpt.name == "model.ckpt" else ckpt.parent.parent
+
+
+def _archive_checkpoint(ckpt: Path, checkpoints: Path, dest: Path) -> str:
+    """Copy one checkpoint (and its training's train.json) once; its link relative to `dest`."""
+    train_dir = checkpoint_dir(ckpt, checkpoints)
+    if not (train_dir / "model.ckpt").is_file():
+        _copy(ckpt, train_dir / "model.ckpt")
+        if (_run_dir(ckpt) / "train.json").is_file():
+            _copy(_run_dir(ckpt) / "train.json", train_dir / "train.json")
+    return os.path.relpath(train_dir / "model.ckpt", dest)
 
 
 def archive(inputs: Path, out: Path, videos: bool = False, folder: str | None = None) -> list[Path]:
@@ -108,21 +122,26 @@ def move(src: Path, dst: Path) -> list[Path]:
         raise FileNotFoundError(f"{src} is not a directory: pass an archived sweep folder such as results/table1")
     if dst.exists():
         raise FileExistsError(f"{dst} exists already: choose a new folder name, nothing was moved")
-    linked = {}  # path under src -> (its result, the checkpoint it names)
+    linked = {}  # path under src -> (its result, the checkpoint it names, the pool's other nets)
     for path in sorted(src.rglob("result.json")):
         result = io.read_json(path)
         rel = result.get("archived", {}).get("checkpoint")
         if rel is None:
             continue
-        ckpt = (path.parent / rel).resolve()
-        if not ckpt.is_file():
-            raise FileNotFoundError(f"{path} links to {rel}, which does not exist; nothing was moved")
-        linked[path.relative_to(src)] = (result, ckpt)
+        targets = []
+        for link in [rel, *result["archived"].get("ensemble", [])]:
+            ckpt = (path.parent / link).resolve()
+            if not ckpt.is_file():
+                raise FileNotFoundError(f"{path} links to {link}, which does not exist; nothing was moved")
+            targets.append(ckpt)
+        linked[path.relative_to(src)] = (result, targets[0], targets[1:])
     dst.parent.mkdir(parents=True, exist_ok=True)
     shutil.move(str(src), str(dst))
-    for rel_path, (result, ckpt) in linked.items():
+    for rel_path, (result, ckpt, pooled) in linked.items():
         path = dst / rel_path
         result["archived"]["checkpoint"] = os.path.relpath(ckpt, path.parent.resolve())
+        if pooled:
+            result["archived"]["ensemble"] = [os.path.relpath(p, path.parent.resolve()) for p in pooled]
         io.write_json(path, result)
     return [dst / p for p in linked]
 

@@ -95,7 +95,8 @@ def check_checkpoint(cfg: DictConfig, meta: dict, ckpt: Path) -> None:
 
 
 def eval_key(cfg: DictConfig, ckpt: Optional[Path]) -> dict:
-    ev = {k: v for k, v in specs.plain(cfg.eval).items() if k != "n_workers"}  # same trials, any worker count
+    # same trials at any worker count; pool_seeds' nets are in `ensemble` by then, by their hashes
+    ev = {k: v for k, v in specs.plain(cfg.eval).items() if k not in ("n_workers", "pool_seeds")}
     ev["precision"] = specs.eval_precision(cfg)  # auto: what this CPU runs
     if ev.get("ensemble"):  # by content, as ckpt; absent when empty, so one net's key is what it was
         ev["ensemble"] = [io.sha256_file(p) for p in ensemble_paths(cfg)]

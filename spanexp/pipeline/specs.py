@@ -287,3 +287,23 @@ def validate_eval(cfg: DictConfig) -> None:
     eval_precision(cfg)
     if str(cfg.policy) not in ("model", "expert", "hold"):
         raise ConfigError(f"policy={cfg.policy!r} is unknown: use model, expert or hold")
+    pool_seeds(cfg)
+
+
+def pool_seeds(cfg: DictConfig) -> list[int]:
+    """eval.pool_seeds, checked: the other training seeds whose nets join this job's ([] = none)."""
+    seeds = cfg.eval.get("pool_seeds") or []
+    if isinstance(seeds, (str, int)) or not all(isinstance(s, int) and not isinstance(s, bool) for s in seeds):
+        raise ConfigError(f"eval.pool_seeds={seeds!r}: give a list of training seeds, e.g. eval.pool_seeds=[1,2]")
+    seeds = list(seeds)
+    if not seeds:
+        return seeds
+    if str(cfg.policy) != "model":
+        raise ConfigError(f"eval.pool_seeds pools trained nets, but policy={cfg.policy}: leave it empty")
+    if cfg.get("ckpt_path"):
+        raise ConfigError("eval.pool_seeds trains this config at more seeds, but ckpt_path names a checkpoint already: "
+                          "give the other nets' files as eval.ensemble=[...] instead, or leave ckpt_path unset")
+    if cfg.seed in seeds or len(set(seeds)) != len(seeds):
+        raise ConfigError(f"eval.pool_seeds={seeds} with seed={cfg.seed}: give each other training seed once, "
+                          "without the job's own")
+    return seeds

@@ -128,6 +128,30 @@ def checkpoint_for(cfg: DictConfig, progress: bool = True) -> tuple[Path | None,
                             "selection": info.get("selection")}}
 
 
+def pool_stage(cfg: DictConfig, progress: bool = True) -> list[Path]:
+    """eval.pool_seeds: this job's training run at each of these seeds too (its own demos and
+    initial weights, cached like any training), the nets then evaluated as one policy with the
+    job's own (eval.ensemble, which gets them first). Why: three trainings that miss at different
+    carries, pooled, set more blocks on the sheet than any one of them (results/README.md,
+    session 49). Returns the added checkpoints; cfg.eval.ensemble is extended in place, so the
+    evaluation key holds their hashes."""
+    import copy
+
+    from omegaconf import open_dict
+
+    seeds = specs.pool_seeds(cfg)
+    paths = []
+    for seed in seeds:
+        other = copy.deepcopy(cfg)
+        with open_dict(other):
+            other.seed = seed
+        paths.append(train_stage(other, progress=progress))
+    if paths:
+        with open_dict(cfg):
+            cfg.eval.ensemble = [str(p) for p in paths] + list(cfg.eval.get("ensemble") or [])
+    return paths
+
+
 def eval_dir(cfg: DictConfig, ckpt: Path | None) -> Path:
     if cfg.get("eval_dir"):
         return Path(cfg.eval_dir)
@@ -148,5 +172,8 @@ def eval_stage(cfg: DictConfig, progress: bool = True) -> tuple[dict, Path]:
     if str(cfg.policy) == "model":
         specs.validate_model(cfg)
     ckpt, extra = checkpoint_for(cfg, progress)
+    pooled = pool_stage(cfg, progress)
+    if pooled:
+        extra["pool"] = {"seeds": specs.pool_seeds(cfg), "checkpoints": [str(p) for p in pooled]}
     out = eval_dir(cfg, ckpt)
     return evaluate(cfg, ckpt, out, extra, progress), out / RESULT
