@@ -324,6 +324,34 @@ def test_sweeps_still_reach_their_committed_checkpoints(folder, job, tmp_path, c
     assert stages.train_key(cfg, SimpleNamespace(manifest={"key": committed["dataset"]})) == committed
 
 
+def test_table3_pool_pools_the_committed_table3_trainings(tmp_path, cpu, monkeypatch):
+    """`spanexp-run -cd sweeps -cn table3_pool` trains (or finds) table3's trainings at seeds 0, 1, 2:
+    on the CPU kind they were made on, exactly the three committed nets that results/table3_pool pools."""
+    from types import SimpleNamespace
+
+    from spanexp import io
+    from spanexp.pipeline import specs, stages
+
+    job = ROOT / "results" / "table3_pool" / "jobs" / "situation=default"
+    archived = json.loads((job / "result.json").read_text())["archived"]
+    committed = [json.loads(((job / link).resolve().parent / "train.json").read_text())["key"]
+                 for link in [archived["checkpoint"], *archived["ensemble"]]]
+    cpu({"avx2"})
+    made = []
+
+    def fake_train(cfg, progress=True):
+        dataset = SimpleNamespace(manifest={"key": io.config_hash(specs.collect_spec(cfg).key())})
+        made.append(stages.train_key(cfg, dataset))
+        return tmp_path / f"seed{cfg.seed}.ckpt"
+
+    monkeypatch.setattr(stages, "train_stage", fake_train)
+    cfg = compose_sweep("table3_pool", tmp_path, ("situation=default",))
+    fake_train(cfg)  # the job's own training, as checkpoint_for makes it
+    pooled = stages.pool_stage(cfg, progress=False)
+    assert made == committed
+    assert list(cfg.eval.ensemble) == [str(p) for p in pooled] == [str(tmp_path / f"seed{s}.ckpt") for s in (1, 2)]
+
+
 def _paper_sh(tmp_path: Path, env: dict, *args: str) -> subprocess.CompletedProcess:
     """sweeps/paper.sh with a stand-in for spanexp-run that logs its arguments (the queue's
     logic, not the trainings, is what is under test here)."""
