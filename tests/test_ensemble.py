@@ -70,6 +70,11 @@ def test_bad_ensembles_are_refused_by_name(compose_cfg, tmp_path):
 
     with pytest.raises(FileNotFoundError, match=r"eval.ensemble: .*nope.ckpt not found"):
         ensemble_paths(compose_cfg("eval", [f"eval.ensemble=[{tmp_path / 'nope.ckpt'}]"]))
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "model.ckpt").write_bytes(b"")
+    with pytest.raises(FileNotFoundError, match=r"is a folder, not a checkpoint file: did you mean .*run/model.ckpt"):
+        ensemble_paths(compose_cfg("eval", [f"eval.ensemble=[{run}]"]))
     real = tmp_path / "a.ckpt"
     real.write_bytes(b"")
     with pytest.raises(specs.ConfigError, match="policy=expert: leave it empty"):

@@ -73,6 +73,11 @@ def ensemble_paths(cfg: DictConfig) -> list[Path]:
                                 "e.g. eval.ensemble=[run/checkpoints/epoch_140.ckpt,run/checkpoints/epoch_130.ckpt]")
     if given and str(cfg.policy) != "model":
         raise specs.ConfigError(f"eval.ensemble pools trained nets, but policy={cfg.policy}: leave it empty")
+    folders = [p for p in given if Path(p).is_dir()]
+    if folders:
+        hints = [str(Path(p) / "model.ckpt") for p in folders if (Path(p) / "model.ckpt").is_file()]
+        raise FileNotFoundError(f"eval.ensemble: {', '.join(folders)} is a folder, not a checkpoint file"
+                                + (f": did you mean {', '.join(hints)}?" if hints else ""))
     missing = [p for p in given if not Path(p).is_file()]
     if missing:
         raise FileNotFoundError(f"eval.ensemble: {', '.join(missing)} not found: give checkpoint files written by "
