@@ -36,6 +36,10 @@ def test_ensemble_sends_the_mean_and_shows_the_first_nets_info():
     assert (a.resets, b.resets) == (1, 1)
     assert np.allclose(ens.act(np.zeros((4, 4, 3), np.uint8), np.zeros(3)), 2.5)
     assert ens.info["points"][0] == 1.0
+    three = EnsemblePolicy([a, b, _Fixed(10.0)], reduce="median")
+    assert np.allclose(three.act(np.zeros((4, 4, 3), np.uint8), np.zeros(3)), 4.0)  # not pulled to 5.0 by the 10
+    with pytest.raises(ValueError, match="reduce='vote'"):
+        EnsemblePolicy([a, b], reduce="vote")
     with pytest.raises(ValueError, match="at least 2 policies"):
         EnsemblePolicy([a])
     with pytest.raises(ValueError, match="different joint counts"):
@@ -63,6 +67,12 @@ def test_an_ensemble_of_one_net_twice_rolls_out_as_that_net(compose_cfg, tmp_pat
     from spanexp.pipeline.evaluate import eval_key
 
     assert "ensemble" not in eval_key(compose_cfg("eval", base), run_dir / "model.ckpt")["eval"]
+    # the mean, the default, keeps the key pools had before ensemble_reduce; the median is another evaluation
+    ev = eval_key(compose_cfg("eval", [*base, f"eval.ensemble=[{first}]"]), run_dir / "model.ckpt")["eval"]
+    assert "ensemble_reduce" not in ev and pooled["ensemble_reduce"] == "mean"
+    median = eval_key(compose_cfg("eval", [*base, f"eval.ensemble=[{first}]", "eval.ensemble_reduce=median"]),
+                      run_dir / "model.ckpt")["eval"]
+    assert median["ensemble_reduce"] == "median"
 
 
 def test_bad_ensembles_are_refused_by_name(compose_cfg, tmp_path):
@@ -121,6 +131,7 @@ def test_pool_seeds_trains_the_job_at_the_other_seeds_and_pools_those_nets(compo
     (["eval.pool_seeds=[1,1]"], "each other training seed once"),
     (["eval.pool_seeds=[1]", "policy=expert"], "policy=expert: leave it empty"),
     (["eval.pool_seeds=[1]", "ckpt_path=x.ckpt"], "give the other nets' files as eval.ensemble"),
+    (["eval.ensemble_reduce=vote"], "use mean or median"),
 ])
 def test_bad_pool_seeds_are_refused_before_any_work(compose_cfg, overrides, match):
     with pytest.raises(specs.ConfigError, match=match):

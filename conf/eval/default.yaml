@@ -13,6 +13,8 @@ n_workers: auto                 # rollout processes; auto = cores / threads (her
 videos: true                    # one MP4 per block position with attention points, a Fig. 5 strip, LSTM PCA
 ensemble: []                    # more checkpoints (files) whose next joint targets are averaged with ckpt_path's at every
                                 # step, each net with its own LSTM state (our choice; the paper runs one net); [] = one net
+ensemble_reduce: mean           # how a pool's next joint targets are combined, per joint: mean, or median (with three nets
+                                # it follows the two nearest each other; results/README.md, session 49)
 pool_seeds: []                  # spanexp-run: train this job's config at these seeds too and pool those nets with its own
                                 # (eval.ensemble); three trainings pooled set more blocks on the sheet in pick-and-place
                                 # (results/README.md, session 49); our choice, not the paper's. [] = one net

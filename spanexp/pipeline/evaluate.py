@@ -62,7 +62,7 @@ def make_policy(cfg: DictConfig, env, ckpt: Optional[Path]):
         return policies[0]
     from ..policy.ensemble import EnsemblePolicy
 
-    return EnsemblePolicy(policies)
+    return EnsemblePolicy(policies, reduce=specs.ensemble_reduce(cfg))
 
 
 def ensemble_paths(cfg: DictConfig) -> list[Path]:
@@ -107,6 +107,8 @@ def eval_key(cfg: DictConfig, ckpt: Optional[Path]) -> dict:
         ev["ensemble"] = [io.sha256_file(p) for p in ensemble_paths(cfg)]
     else:
         ev.pop("ensemble", None)
+    if not ev.get("ensemble") or ev.get("ensemble_reduce") == "mean":  # the keys of pools made before the option
+        ev.pop("ensemble_reduce", None)
     return {"format": RESULT_FORMAT, "policy": str(cfg.policy), "ckpt": io.sha256_file(ckpt) if ckpt else None,
             "task": specs.plain(cfg.task), "situation": specs.plain(cfg.situation), "eval": ev}
 
@@ -286,7 +288,8 @@ def _result(cfg, ckpt, records, rates, intervals, seconds, figures, extra) -> di
         "alpha": float(cfg.model.get("alpha", 0.0)) if cfg.policy == "model" else None,
         "seed": int(cfg.seed), "sweep": cfg.get("sweep_name"),
         "checkpoint": str(ckpt) if ckpt else None,
-        **({"ensemble": [str(p) for p in ensemble_paths(cfg)]} if cfg.eval.get("ensemble") else {}),
+        **({"ensemble": [str(p) for p in ensemble_paths(cfg)], "ensemble_reduce": specs.ensemble_reduce(cfg)}
+           if cfg.eval.get("ensemble") else {}),
         "config": specs.plain(cfg),
         "trials": records,
         "success_rate": rates, "interval_99": intervals,

@@ -288,6 +288,17 @@ def validate_eval(cfg: DictConfig) -> None:
     if str(cfg.policy) not in ("model", "expert", "hold"):
         raise ConfigError(f"policy={cfg.policy!r} is unknown: use model, expert or hold")
     pool_seeds(cfg)
+    ensemble_reduce(cfg)
+
+
+def ensemble_reduce(cfg: DictConfig) -> str:
+    """eval.ensemble_reduce, checked: how a pool's joint targets are combined (mean when absent)."""
+    from ..policy.ensemble import REDUCTIONS
+
+    reduce = str(cfg.eval.get("ensemble_reduce", "mean"))
+    if reduce not in REDUCTIONS:
+        raise ConfigError(f"eval.ensemble_reduce={reduce}: use {' or '.join(REDUCTIONS)}")
+    return reduce
 
 
 def pool_seeds(cfg: DictConfig) -> list[int]:

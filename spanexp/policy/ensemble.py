@@ -17,10 +17,19 @@ from typing import Any, Optional, Sequence
 import numpy as np
 
 
+REDUCTIONS = {"mean": np.mean, "median": np.median}
+
+
 class EnsemblePolicy:
-    def __init__(self, policies: Sequence):
+    """`reduce`: how the nets' next joint targets become the arm's, per joint: `mean`, or `median`,
+    which with three nets follows the two nearest each other rather than being pulled by the third."""
+
+    def __init__(self, policies: Sequence, reduce: str = "mean"):
         if len(policies) < 2:
             raise ValueError(f"an ensemble needs at least 2 policies, got {len(policies)}")
+        if reduce not in REDUCTIONS:
+            raise ValueError(f"reduce={reduce!r}: use one of {sorted(REDUCTIONS)}")
+        self.reduce = REDUCTIONS[reduce]
         dims = {p.joint_dim for p in policies}
         if len(dims) != 1:
             raise ValueError(f"the ensemble's nets take different joint counts {sorted(dims)}: "
@@ -38,7 +47,7 @@ class EnsemblePolicy:
             p.reset(context)
 
     def act(self, image: np.ndarray, joints: np.ndarray) -> np.ndarray:
-        return np.mean([p.act(image, joints) for p in self.policies], axis=0)
+        return self.reduce([p.act(image, joints) for p in self.policies], axis=0)
 
     @property
     def info(self) -> dict[str, np.ndarray]:
