@@ -1,10 +1,11 @@
 """The job's stages (collect -> train -> eval), each cached by a hash of what determines it."""
 from __future__ import annotations
 
+import copy
 import sys
 from pathlib import Path
 
-from omegaconf import DictConfig
+from omegaconf import DictConfig, open_dict
 
 from .. import io
 from ..data import dataset as ds
@@ -135,13 +136,8 @@ def pool_stage(cfg: DictConfig, progress: bool = True) -> list[Path]:
     carries, pooled, set more blocks on the sheet than any one of them (results/README.md,
     session 49). Returns the added checkpoints; cfg.eval.ensemble is extended in place, so the
     evaluation key holds their hashes."""
-    import copy
-
-    from omegaconf import open_dict
-
-    seeds = specs.pool_seeds(cfg)
     paths = []
-    for seed in seeds:
+    for seed in specs.pool_seeds(cfg):
         other = copy.deepcopy(cfg)
         with open_dict(other):
             other.seed = seed

@@ -1,5 +1,5 @@
 """Several trained nets as one Policy: each steps on the same image and measured joints, the
-arm gets the mean of their next joint targets.
+arm gets the mean (or the per-joint median) of their next joint targets.
 
 Why (our choice; the paper runs one net): along one training, an untaught position is won at
 one kept checkpoint and lost at the next, 10 epochs apart, the losing nets drifting into one
