@@ -135,6 +135,62 @@ def test_augmentation_noises_inputs_only_and_offsets_are_per_sequence():
         Augmentation(joint_offset=-1)
 
 
+def test_shift_moves_all_frames_of_a_sequence_and_its_targets_alike():
+    """augmentation.shift: one offset per sequence, the same for every frame and for every tensor
+    given (the frames read and the frames the image loss compares with); edges fill what moves in."""
+    import torch
+
+    from spanexp.data.datamodule import Augmentation, shift_frames
+
+    torch.manual_seed(0)
+    frame = torch.arange(64.0).view(1, 1, 1, 8, 8)
+    images = frame.expand(6, 4, 3, 8, 8).contiguous()
+    moved, moved_too = shift_frames([images, images + 1000], 2)
+    assert torch.equal(moved_too - 1000, moved)                         # both tensors moved alike
+    assert torch.equal(moved, moved[:, :1].expand_as(moved))            # every frame of a sequence alike
+    offsets = set()
+    for b in range(6):
+        m = moved[b, 0, 0]
+        dy, dx = (int(i) for i in (m == frame[0, 0, 0, 3, 3]).nonzero()[0] - 3)  # where pixel (3, 3) went
+        assert max(abs(dy), abs(dx)) <= 2
+        rows, cols = (torch.arange(8) - dy).clamp(0, 7), (torch.arange(8) - dx).clamp(0, 7)
+        assert torch.equal(m, frame[0, 0, 0][rows][:, cols])            # the edge rows / columns repeat
+        offsets.add((dy, dx))
+    assert len(offsets) > 1                                             # drawn per sequence
+    assert shift_frames([images], 0)[0] is images                       # 0 = off: untouched
+    with pytest.raises(ValueError, match=r"augmentation.shift=1.5.*whole number of pixels"):
+        Augmentation(shift=1.5)
+    with pytest.raises(ValueError, match="augmentation.shift=-1"):
+        Augmentation(shift=-1)
+
+
+def test_shift_in_training_moves_the_image_targets_with_the_inputs():
+    """The loss compares a moved input's prediction with the moved next frame: with the targets
+    left in place, a net would have to learn the absolute position the shift is meant to hide."""
+    import torch
+
+    from spanexp.data.datamodule import Augmentation
+    from spanexp.models.module import SequenceModule
+    from spanexp.models.span import SPAN
+
+    module = SequenceModule(SPAN(joint_dim=2, k=2, hidden=4, image_size=16, channels=(2, 2)))
+    module.augmentation = Augmentation(shift=3)
+    seen = {}
+
+    def probe(images, joints, noisy=None):
+        seen["targets"], seen["inputs"] = images, noisy[0]
+        return SequenceModule.compute_loss(module, images, joints, noisy)
+
+    module.compute_loss = probe
+    torch.manual_seed(1)
+    images_u8 = torch.randint(0, 256, (4, 5, 16, 16, 3), dtype=torch.uint8)
+    loss = module.training_loss((images_u8, torch.rand(4, 5, 2)))[0]
+    assert torch.isfinite(loss)
+    plain = images_u8.movedim(-1, -3).float() / 255
+    assert torch.equal(seen["targets"], seen["inputs"])                 # no other noise: read = compared
+    assert not torch.equal(seen["targets"], plain)                      # and both moved
+
+
 def test_patches_stand_still_over_a_sequence_in_one_colour_each():
     """augmentation.patches: rectangles of one colour, at one place in every frame of a sequence,
     up to n of them, each sequence its own; the joints are untouched."""
