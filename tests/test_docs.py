@@ -1,8 +1,10 @@
 """The overrides the README names compose as written: Hydra refuses `key=v` for a key that no
 config has (it wants `+key=v`) and `+key=v` for one that the config already has (the README
-writes `+` where some task or logger lacks the key)."""
+writes `+` where some task or logger lacks the key), and the READMEs' links reach what they name."""
 import re
+from typing import Iterator
 
+import pytest
 from omegaconf import OmegaConf
 
 from .conftest import ROOT, compose
@@ -30,3 +32,32 @@ def test_readme_overrides_compose_as_written(tmp_path):
         if not key.startswith("+") and not any(have):
             wrong.append(f"{key} (in no config: write it with the +)")
     assert not wrong, wrong
+
+
+def _anchors(markdown: str) -> Iterator[str]:
+    """The `#anchor`s GitHub gives a file's headings: lower case, punctuation but `-` and `_`
+    dropped, spaces as `-`, a repeated heading numbered from -1."""
+    seen: dict[str, int] = {}
+    for line in markdown.splitlines():
+        m = re.match(r"^#{1,6}\s+(.*)$", line)
+        if m:
+            slug = re.sub(r"[^\w\- ]", "", m.group(1).strip().replace("`", "").lower()).replace(" ", "-")
+            seen[slug] = seen.get(slug, -1) + 1
+            yield slug if seen[slug] == 0 else f"{slug}-{seen[slug]}"
+
+
+@pytest.mark.parametrize("doc", ["README.md", "results/README.md"])
+def test_markdown_links_reach_a_file_and_a_heading(doc):
+    """A link in the READMEs names a file of the repository and, with `#`, one of its headings:
+    a heading renamed (results/README.md grows every session) must not leave links to nowhere."""
+    source = ROOT / doc
+    broken = []
+    for target, anchor in re.findall(r"\]\(([^)#\s]*)(?:#([^)\s]+))?\)", source.read_text()):
+        if target.startswith(("http://", "https://", "mailto:")):
+            continue
+        path = (source.parent / target) if target else source
+        if not path.exists():
+            broken.append(f"{target} (no such file)")
+        elif anchor and path.suffix == ".md" and anchor not in set(_anchors(path.read_text())):
+            broken.append(f"{target}#{anchor} (no such heading)")
+    assert not broken, f"{doc}: links to nowhere: {broken}"
