@@ -93,8 +93,11 @@ def test_model_job_is_cached_and_trains_once_over_situations(compose_cfg, tmp_pa
     assert {"taught", "untaught", "all"} <= set(r1["success_rate"]) and "interval_99" in r1
     assert r1["provenance"]["versions"]["torch"] and "commit" in r1["provenance"]["git"]
     from spanexp.models.precision import eval_precision
+    from spanexp.pipeline.evaluate import checkpoint_precision
 
-    assert r1["provenance"]["machine"]["eval_precision"] == eval_precision("auto")  # what this CPU ran
+    made = checkpoint_precision(Path(r1["checkpoint"]))
+    assert made == "32-true"  # trainer=smoke, and the checkpoint says so
+    assert r1["provenance"]["machine"]["eval_precision"] == eval_precision("auto", trained=[made]) == "fp32"
     # the interpolation probe on the same checkpoint: the expert's base joint is monotonic in the offset
     from spanexp.eval.probe import base_joint_table
 

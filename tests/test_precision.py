@@ -65,3 +65,51 @@ def test_the_policy_runs_what_auto_resolves_to(compose_cfg, cpu):
     assert ModelPolicy(module).bf16 and not ModelPolicy(module, precision="fp32").bf16
     with pytest.raises(ValueError, match="eval.precision='half'"):
         ModelPolicy(module, precision="half")
+
+
+def test_auto_evaluates_float32_nets_in_float32_on_any_cpu():
+    """A net trained in float32 (on a CPU without bfloat16 units, or with trainer.precision=32-true)
+    was selected in float32 and its committed rows are float32 ones; auto does not move it to bf16."""
+    assert precision.eval_precision("auto", AMX, trained=["32-true"]) == "fp32"
+    assert precision.eval_precision("auto", AMX, trained=["bf16-mixed"]) == "bf16"
+    assert precision.eval_precision("auto", AMX, trained=[None]) == "bf16"           # unknown: the CPU decides
+    assert precision.eval_precision("auto", AMX, trained=["bf16-mixed", "32-true"]) == "fp32"  # a mixed pool
+    assert precision.eval_precision("auto", AVX2, trained=["bf16-mixed"]) == "fp32"   # no units: never emulated
+    assert precision.eval_precision("bf16", AMX, trained=["32-true"]) == "bf16"       # an explicit value is kept
+
+
+def test_a_checkpoint_says_what_it_was_trained_in(tmp_path, compose_cfg, cpu):
+    """From its own metadata (since session 50), else from its training's train.json (beside a
+    model.ckpt, or above checkpoints/), and only the train.json of the training that wrote it."""
+    import json
+
+    import torch
+
+    from spanexp import io
+    from spanexp.pipeline import evaluate
+
+    def ckpt(path, **meta):
+        path.parent.mkdir(parents=True, exist_ok=True)
+        torch.save({"spanexp": meta, "state_dict": {}}, path)
+        return path
+
+    key = {"trainer": {"precision": "32-true"}, "seed": 0}
+    (tmp_path / "run").mkdir()
+    (tmp_path / "run" / "train.json").write_text(json.dumps({"key": key}))
+    new = ckpt(tmp_path / "new" / "model.ckpt", precision="bf16-mixed")
+    old = ckpt(tmp_path / "run" / "model.ckpt", train_key=io.config_hash(key))
+    kept = ckpt(tmp_path / "run" / "checkpoints" / "epoch_010.ckpt", train_key=io.config_hash(key))
+    stranger = ckpt(tmp_path / "run" / "other.ckpt", train_key="0123456789")
+    lone = ckpt(tmp_path / "lone" / "model.ckpt")
+    assert evaluate.checkpoint_precision(new) == "bf16-mixed"
+    assert evaluate.checkpoint_precision(old) == "32-true"
+    assert evaluate.checkpoint_precision(kept) == "32-true"
+    assert evaluate.checkpoint_precision(stranger) is None
+    assert evaluate.checkpoint_precision(lone) is None
+
+    cpu(AMX)
+    cfg = compose_cfg("eval", [f"ckpt_path={new}"])
+    assert evaluate.eval_key(cfg, new)["eval"]["precision"] == "bf16"
+    assert evaluate.eval_key(cfg, old)["eval"]["precision"] == "fp32"
+    pool = compose_cfg("eval", [f"ckpt_path={new}", f"eval.ensemble=[{old}]"])
+    assert evaluate.eval_key(pool, new)["eval"]["precision"] == "fp32"

@@ -7,7 +7,8 @@ seed: 100000                    # evaluation seeds; selection and demos use othe
 input_mix: 1.0                  # p in p*measured + (1-p)*predicted joints fed back (1 = measured)
 precision: auto                 # policy inference: bf16 autocast (0.8-1.2 ms/step with AMX/AVX512-BF16) or fp32;
                                 # auto = bf16 on a CPU with bfloat16 units, else fp32 (1.6 ms/step against bf16's 10-12 ms
-                                # on an AVX2-only CPU; results/README.md, session 25)
+                                # on an AVX2-only CPU; results/README.md, session 25); and fp32 for nets trained in float32
+                                # (as they were selected and their rows made; the checkpoint or its train.json says; session 50)
 threads: 1                      # torch threads per rollout process
 n_workers: auto                 # rollout processes; auto = cores / threads (here 2), 1 under threads=one or joblib
 videos: true                    # one MP4 per block position with attention points, a Fig. 5 strip, LSTM PCA

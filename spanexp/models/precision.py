@@ -50,12 +50,18 @@ def train_precision(value: str, flags: Optional[Iterable[str]] = None) -> str:
     return "bf16-mixed" if native_bf16(flags) else "32-true"
 
 
-def eval_precision(value: str, flags: Optional[Iterable[str]] = None) -> str:
-    """eval.precision as the policy takes it: `auto` -> bf16 or fp32."""
+def eval_precision(value: str, flags: Optional[Iterable[str]] = None,
+                   trained: Optional[Iterable[Optional[str]]] = None) -> str:
+    """eval.precision as the policy takes it: `auto` -> bf16 on a CPU with bfloat16 units, else fp32;
+    and fp32 for nets that were trained in float32 (`trained`: each net's trainer.precision, None
+    where unknown), so that a float32 checkpoint made on another CPU is evaluated as it was
+    selected and as its committed rows were, not in bfloat16 (results/README.md, session 50)."""
     value = str(value)
     if value not in EVAL_VALUES:
         raise ValueError(f"eval.precision={value!r}: use {', '.join(EVAL_VALUES)} "
-                         "(auto = bf16 on a CPU with bfloat16 units, else fp32)")
+                         "(auto = bf16 on a CPU with bfloat16 units for nets trained in bf16, else fp32)")
     if value != "auto":
         return value
+    if any(t is not None and not str(t).startswith("bf16") for t in trained or ()):
+        return "fp32"
     return "bf16" if native_bf16(flags) else "fp32"

@@ -1,6 +1,8 @@
 """The evaluation stage: a policy x the simulator -> result.json (+ videos and figures)."""
 from __future__ import annotations
 
+import functools
+import json
 import sys
 import time
 from pathlib import Path
@@ -54,10 +56,11 @@ def make_policy(cfg: DictConfig, env, ckpt: Optional[Path]):
 
     torch.set_num_threads(int(cfg.eval.threads))
     policies = []
+    precision = specs.eval_precision(cfg, trained_precisions(cfg, ckpt))
     for path in [ckpt, *ensemble_paths(cfg)]:
         module, meta = load_checkpoint(str(path))
         check_checkpoint(cfg, meta, path)
-        policies.append(ModelPolicy(module, input_mix=float(cfg.eval.input_mix), precision=specs.eval_precision(cfg)))
+        policies.append(ModelPolicy(module, input_mix=float(cfg.eval.input_mix), precision=precision))
     if len(policies) == 1:
         return policies[0]
     from ..policy.ensemble import EnsemblePolicy
@@ -85,6 +88,36 @@ def ensemble_paths(cfg: DictConfig) -> list[Path]:
     return [Path(p) for p in given]
 
 
+def trained_precisions(cfg: DictConfig, ckpt: Optional[Path]) -> list[Optional[str]]:
+    """The trainer.precision of ckpt_path's net and eval.ensemble's (None where unknown), for
+    eval.precision=auto: a float32 net is evaluated in float32 on any CPU."""
+    return [checkpoint_precision(p) for p in [ckpt, *ensemble_paths(cfg)]] if ckpt else []
+
+
+@functools.lru_cache(maxsize=64)
+def _precision_of(path: str, mtime_ns: int, size: int) -> Optional[str]:
+    import torch
+
+    meta = torch.load(path, map_location="cpu", weights_only=True).get("spanexp", {})
+    if meta.get("precision"):  # written into every checkpoint since session 50
+        return str(meta["precision"])
+    here = Path(path).parent  # <run>/model.ckpt or <run>/checkpoints/epoch_NNN.ckpt
+    for run in [here, *([here.parent] if here.name == "checkpoints" else [])]:
+        info = run / "train.json"
+        if info.is_file():
+            key = json.loads(info.read_text()).get("key", {})
+            if meta.get("train_key") in (None, io.config_hash(key)):  # that training's own record
+                return key.get("trainer", {}).get("precision")
+    return None
+
+
+def checkpoint_precision(path: Path) -> Optional[str]:
+    """The trainer.precision a checkpoint was trained in: from its own metadata, else from the
+    train.json of the training that wrote it (checkpoints made before session 50); None if neither says."""
+    stat = Path(path).stat()
+    return _precision_of(str(path), stat.st_mtime_ns, stat.st_size)
+
+
 def check_checkpoint(cfg: DictConfig, meta: dict, ckpt: Path) -> None:
     trained_dim = int(meta["model"]["net"]["joint_dim"])
     if trained_dim != int(cfg.task.joint_dim):
@@ -102,7 +135,7 @@ def check_checkpoint(cfg: DictConfig, meta: dict, ckpt: Path) -> None:
 def eval_key(cfg: DictConfig, ckpt: Optional[Path]) -> dict:
     # same trials at any worker count; pool_seeds' nets are in `ensemble` by then, by their hashes
     ev = {k: v for k, v in specs.plain(cfg.eval).items() if k not in ("n_workers", "pool_seeds")}
-    ev["precision"] = specs.eval_precision(cfg)  # auto: what this CPU runs
+    ev["precision"] = specs.eval_precision(cfg, trained_precisions(cfg, ckpt))  # auto: what this CPU runs these nets in
     if ev.get("ensemble"):  # by content, as ckpt; absent when empty, so one net's key is what it was
         ev["ensemble"] = [io.sha256_file(p) for p in ensemble_paths(cfg)]
     else:
@@ -302,7 +335,8 @@ def _result(cfg, ckpt, records, rates, intervals, seconds, figures, extra) -> di
         "figures": figures,
         "provenance": {"command": provenance.command(), "overrides": provenance.overrides(),
                        "git": provenance.git_commit(), "versions": provenance.versions(),
-                       "machine": {**provenance.machine(), "eval_precision": specs.eval_precision(cfg)}},
+                       "machine": {**provenance.machine(),
+                                   "eval_precision": specs.eval_precision(cfg, trained_precisions(cfg, ckpt))}},
         **{k: v for k, v in extra.items() if k != "timings"},
     }
 

@@ -6,7 +6,7 @@ object, and a bad value fails here, before any work, naming the field and what i
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Mapping, Optional
+from typing import Any, Mapping, Optional, Sequence
 
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
@@ -83,10 +83,11 @@ def selection_rollout(cfg: DictConfig) -> dict[str, Any]:
             "precision": eval_precision(cfg)}
 
 
-def eval_precision(cfg: DictConfig) -> str:
-    """eval.precision with `auto` resolved for this CPU (bf16 where it has bfloat16 units, else fp32)."""
+def eval_precision(cfg: DictConfig, trained: Optional[Sequence[Optional[str]]] = None) -> str:
+    """eval.precision with `auto` resolved for this CPU (bf16 where it has bfloat16 units, else fp32)
+    and, given `trained` (the nets' trainer.precision), for the nets: fp32 if any was trained so."""
     try:
-        return precision.eval_precision(OmegaConf.select(cfg, "eval.precision", default="auto"))
+        return precision.eval_precision(OmegaConf.select(cfg, "eval.precision", default="auto"), trained=trained)
     except ValueError as err:
         raise ConfigError(str(err)) from None
 

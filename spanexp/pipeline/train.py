@@ -160,7 +160,8 @@ def _fit(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progres
     module.spanexp_meta = {"model": specs.plain(cfg.model), "task": specs.plain(cfg.task),
                            "dataset": str(dataset.root), "dataset_key": dataset.manifest["key"],
                            "train_key": io.config_hash(key), "choices": choices(cfg),
-                           "train_episodes": dm.train_indices, "max_epochs": int(cfg.trainer.max_epochs)}
+                           "train_episodes": dm.train_indices, "max_epochs": int(cfg.trainer.max_epochs),
+                           "precision": specs.train_precision(cfg)}
     if init:
         module.spanexp_meta["init_ckpt"] = {"path": init["path"], "sha256": init["sha256"]}
     if rule is not None:
