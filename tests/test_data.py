@@ -164,6 +164,31 @@ def test_shift_moves_all_frames_of_a_sequence_and_its_targets_alike():
         Augmentation(shift=-1)
 
 
+def test_shift_per_axis_moves_along_the_rows_only_when_asked():
+    """augmentation.shift=[nx, ny]: [4, 0] moves the frames sideways (along the A..E line) and never
+    up or down; n draws as [n, n] does, so a training keyed `shift: 4` trains the same either way."""
+    import torch
+
+    from spanexp.data.datamodule import Augmentation, shift_frames
+
+    frame = torch.arange(64.0).view(1, 1, 1, 8, 8)
+    images = frame.expand(16, 2, 1, 8, 8).contiguous()
+    torch.manual_seed(3)
+    (moved,) = shift_frames([images], (4, 0))
+    for b in range(16):
+        m = moved[b, 0, 0]
+        assert torch.equal(m[:, :1].flatten() - m[0, 0], torch.arange(8.0) * 8)  # rows where they were
+    assert len({int(moved[b, 0, 0, 0, 4]) for b in range(16)}) > 1             # columns moved, per sequence
+    torch.manual_seed(5)
+    (both,) = shift_frames([images], 4)
+    torch.manual_seed(5)
+    (pair,) = shift_frames([images], (4, 4))
+    assert torch.equal(both, pair)
+    assert Augmentation(shift=[4, 0]).shift == (4, 0) and Augmentation(shift=3).shift == (3, 3)
+    with pytest.raises(ValueError, match=r"augmentation.shift=\[4, 0, 1\].*\[x, y\]"):
+        Augmentation(shift=[4, 0, 1])
+
+
 def test_shift_in_training_moves_the_image_targets_with_the_inputs():
     """The loss compares a moved input's prediction with the moved next frame: with the targets
     left in place, a net would have to learn the absolute position the shift is meant to hide."""

@@ -6,7 +6,7 @@ its checkpoint so that a policy in the loop de-normalises with the same numbers.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional, Sequence
+from typing import Optional, Sequence, Union
 
 import lightning as L
 import numpy as np
@@ -31,7 +31,8 @@ class Augmentation:
     patches: int = 0              # per sequence, U{0..n} rectangles of one random colour each, held in place over its frames
     decoys: int = 0               # per sequence, U{0..n} small squares near `decoy_rgb` (the object's colour), held still
     decoy_rgb: tuple[float, float, float] = (0.85, 0.77, 0.05)   # the block as rendered in the default scene
-    shift: int = 0                # per sequence, every frame moved by U{-n..n} px in x and y; targets too (shift_frames)
+    shift: Union[int, Sequence[int]] = 0   # per sequence, every frame moved by U{-n..n} px in x and in y, or [nx, ny]
+                                           # for each axis (x: the image's columns, along the A..E line); targets too
 
     def __post_init__(self):
         for name in ("image_noise", "brightness", "contrast", "joint_noise", "point_noise", "joint_offset", "hue",
@@ -42,9 +43,7 @@ class Augmentation:
             n = getattr(self, name)
             if not (isinstance(n, int) and not isinstance(n, bool) and 0 <= n <= MAX_PATCHES):
                 raise ValueError(f"augmentation.{name}={n!r}: give a whole number of {name} in [0, {MAX_PATCHES}]")
-        if not (isinstance(self.shift, int) and not isinstance(self.shift, bool) and 0 <= self.shift <= MAX_SHIFT):
-            raise ValueError(f"augmentation.shift={self.shift!r}: give a whole number of pixels in [0, {MAX_SHIFT}] "
-                             "(0 = off)")
+        object.__setattr__(self, "shift", shift_pair(self.shift))
         rgb = tuple(self.decoy_rgb)
         if len(rgb) != 3 or not all(isinstance(v, (int, float)) and 0.0 <= v <= 1.0 for v in rgb):
             raise ValueError(f"augmentation.decoy_rgb={list(rgb)!r}: give [r, g, b] in 0..1 (the object's colour)")
@@ -87,10 +86,20 @@ MAX_PATCHES = 8
 MAX_SHIFT = 16
 
 
-def shift_frames(frames: Sequence[torch.Tensor], n: int) -> list[torch.Tensor]:
-    """Move every frame of each sequence by one offset U{-n..n} px in x and in y, drawn per
-    sequence and shared by all of `frames` (each [B, T, C, H, W]: the frames the net reads and the
-    frames its image loss compares with); the edge pixels fill what moves in (as DrQ's padded crop).
+def shift_pair(shift) -> tuple[int, int]:
+    """augmentation.shift as (nx, ny) px: n is (n, n); [nx, ny] gives each axis its own."""
+    pair = list(shift) if isinstance(shift, (list, tuple)) else [shift, shift]
+    if len(pair) != 2 or not all(isinstance(v, int) and not isinstance(v, bool) and 0 <= v <= MAX_SHIFT for v in pair):
+        raise ValueError(f"augmentation.shift={shift!r}: give a whole number of pixels in [0, {MAX_SHIFT}] (0 = off), "
+                         "or [x, y] for each axis, e.g. [4, 0] to move the frames along their rows only")
+    return pair[0], pair[1]
+
+
+def shift_frames(frames: Sequence[torch.Tensor], n) -> list[torch.Tensor]:
+    """Move every frame of each sequence by one offset U{-nx..nx} px in x (columns) and U{-ny..ny} in
+    y (rows), n = nx = ny or (nx, ny), drawn per sequence and shared by all of `frames` (each
+    [B, T, C, H, W]: the frames the net reads and the frames its image loss compares with); the edge
+    pixels fill what moves in (as DrQ's padded crop).
 
     Why: with the camera fixed, a net may tell the taught motions apart by where the block sits in
     the frame alone; moved frames keep only where the block sits against the hand and the table,
@@ -98,11 +107,12 @@ def shift_frames(frames: Sequence[torch.Tensor], n: int) -> list[torch.Tensor]:
     Unlike the input noise, this moves the targets too: a net asked to predict an unmoved frame
     from a moved one would have to learn the absolute position after all.
     """
-    if n <= 0:
+    nx, ny = shift_pair(n)
+    if not (nx or ny):
         return list(frames)
     b, _, _, h, w = frames[0].shape
     device = frames[0].device
-    dy, dx = (torch.randint(-n, n + 1, (b,), device=device) for _ in range(2))
+    dy, dx = (torch.randint(-m, m + 1, (b,), device=device) for m in (ny, nx))  # both drawn: one stream for any n
     rows = (torch.arange(h, device=device) - dy[:, None]).clamp(0, h - 1)  # [B, H]: the source row of each row
     cols = (torch.arange(w, device=device) - dx[:, None]).clamp(0, w - 1)
     out = []

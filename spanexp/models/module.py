@@ -205,14 +205,14 @@ class SequenceModule(L.LightningModule):
             views = batch[2]
             pick = torch.randint(0, views.shape[1], (views.shape[0],), device=views.device)
             inputs = to_model_images(views[torch.arange(views.shape[0], device=views.device), pick])
-        if self.augmentation is not None and self.augmentation.shift:
+        if self.augmentation is not None and any(self.augmentation.shift):
             images, inputs = self._shifted(images, inputs, self.augmentation.shift)
         noisy = self.augmentation.apply(inputs, joints) if self.augmentation is not None else (inputs, joints)
         loss, terms, _ = self.compute_loss(images, joints, noisy)
         return loss, terms, images.shape[0]
 
     @staticmethod
-    def _shifted(images: torch.Tensor, inputs: torch.Tensor, n: int) -> tuple[torch.Tensor, torch.Tensor]:
+    def _shifted(images: torch.Tensor, inputs: torch.Tensor, n: tuple[int, int]) -> tuple[torch.Tensor, torch.Tensor]:
         """augmentation.shift: the frames read and the frames compared with, moved alike."""
         from ..data.datamodule import shift_frames
 
