@@ -113,3 +113,12 @@ def test_a_checkpoint_says_what_it_was_trained_in(tmp_path, compose_cfg, cpu):
     assert evaluate.eval_key(cfg, old)["eval"]["precision"] == "fp32"
     pool = compose_cfg("eval", [f"ckpt_path={new}", f"eval.ensemble=[{old}]"])
     assert evaluate.eval_key(pool, new)["eval"]["precision"] == "fp32"
+
+
+def test_a_damaged_checkpoint_has_no_precision_and_is_left_to_the_loader(tmp_path):
+    """Reading the precision must not pre-empt load_checkpoint's error, which names the file and the fix."""
+    from spanexp.pipeline import evaluate
+
+    bad = tmp_path / "model.ckpt"
+    bad.write_bytes(b"PK\x03\x04 not a whole checkpoint")
+    assert evaluate.checkpoint_precision(bad) is None

@@ -98,7 +98,10 @@ def trained_precisions(cfg: DictConfig, ckpt: Optional[Path]) -> list[Optional[s
 def _precision_of(path: str, mtime_ns: int, size: int) -> Optional[str]:
     import torch
 
-    meta = torch.load(path, map_location="cpu", weights_only=True).get("spanexp", {})
+    try:
+        meta = torch.load(path, map_location="cpu", weights_only=True).get("spanexp", {})
+    except Exception:  # a damaged file: load_checkpoint says so, naming it and the fix
+        return None
     if meta.get("precision"):  # written into every checkpoint since session 50
         return str(meta["precision"])
     here = Path(path).parent  # <run>/model.ckpt or <run>/checkpoints/epoch_NNN.ckpt
