@@ -83,7 +83,10 @@ class Augmentation:
 
 
 MAX_PATCHES = 8
-MAX_SHIFT = 16
+MAX_SHIFT = 16                # px, augmentation.shift per axis: a quarter of a 64 px frame
+PATCH_SIDE = (0.05, 0.125)  # a patch's side as a fraction of the frame's: 3-8 px of 64, about a block's size
+DECOY_SIDE = (0.05, 0.08)   # 3-5 px of 64: squares, not the block's 6 x 9 px footprint
+DECOY_JITTER = 0.1          # each decoy's colour: decoy_rgb + U(-j, j) per channel
 
 
 def shift_pair(shift) -> tuple[int, int]:
@@ -122,9 +125,6 @@ def shift_frames(frames: Sequence[torch.Tensor], n) -> list[torch.Tensor]:
         idx_c = cols[:, None, None, None, :].expand(-1, f.shape[1], f.shape[2], h, -1)
         out.append(moved.gather(4, idx_c))
     return out
-PATCH_SIDE = (0.05, 0.125)  # a patch's side as a fraction of the frame's: 3-8 px of 64, about a block's size
-DECOY_SIDE = (0.05, 0.08)   # 3-5 px of 64: squares, not the block's 6 x 9 px footprint
-DECOY_JITTER = 0.1          # each decoy's colour: decoy_rgb + U(-j, j) per channel
 
 
 def paste_patches(images: torch.Tensor, n: int, rgb: Optional[tuple[float, float, float]] = None,
