@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import functools
-import json
 import sys
 import time
 from pathlib import Path
@@ -108,7 +107,7 @@ def _precision_of(path: str, mtime_ns: int, size: int) -> Optional[str]:
     for run in [here, *([here.parent] if here.name == "checkpoints" else [])]:
         info = run / "train.json"
         if info.is_file():
-            key = json.loads(info.read_text()).get("key", {})
+            key = io.read_json(info).get("key", {})
             if meta.get("train_key") in (None, io.config_hash(key)):  # that training's own record
                 return key.get("trainer", {}).get("precision")
     return None
