@@ -398,7 +398,7 @@ def test_patches_come_from_the_task_and_stay_out_of_the_key_when_off(compose_cfg
         return cfg.augmentation.get("patches"), stages.train_key(cfg, SimpleNamespace(manifest={"key": "d"}))["augmentation"]
 
     assert key("task=picking") == (0, {"image_noise": 0.02, "brightness": 0.05, "contrast": 0.1, "joint_noise": 0.2,
-                                       "point_noise": 0.0})
+                                       "point_noise": 0.0, "shift": [4, 0]})
     patches, augmentation = key("task=pick_place")
     assert patches == 3 and augmentation["patches"] == 3      # conf/task/pick_place.yaml: patches
     assert "patches" not in key("task=pick_place", "augmentation.patches=0")[1]
@@ -406,6 +406,26 @@ def test_patches_come_from_the_task_and_stay_out_of_the_key_when_off(compose_cfg
     decoys = key("task=pick_place", "augmentation.decoys=2")[1]
     assert decoys["decoys"] == 2 and decoys["decoy_rgb"] == [0.85, 0.77, 0.05]
     assert key("task=pick_place", "augmentation=none")[0] is None
+
+
+def test_frame_shift_comes_from_the_task_and_stays_out_of_the_key_when_off(compose_cfg):
+    """picking trains with frames moved sideways (conf/task/picking.yaml: shift); pick_place, and a
+    shift set to 0 or [0, 0], keep the keys of the trainings made before the option existed."""
+    from types import SimpleNamespace
+
+    from spanexp.pipeline import stages
+
+    def key(*overrides):
+        cfg = compose_cfg("train", list(overrides))
+        return stages.train_key(cfg, SimpleNamespace(manifest={"key": "d"}))["augmentation"]
+
+    assert key("task=picking")["shift"] == [4, 0]
+    assert key("task=picking", "task.shift=2")["shift"] == 2
+    assert key("task=pick_place", "augmentation.shift=[4,0]")["shift"] == [4, 0]
+    for off in (("task=pick_place",), ("task=picking", "task.shift=0"), ("task=picking", "augmentation.shift=[0,0]"),
+                ("task=picking", "augmentation=light"), ("task=picking", "augmentation=none")):
+        assert "shift" not in key(*off), off
+    assert key("task=picking", "task.shift=0") == key("task=picking", "augmentation.shift=[0,0]")
 
 
 def test_epochs_come_from_the_task_unless_overridden(compose_cfg):

@@ -19,3 +19,6 @@ decoys: 0              # per sequence, U{0..n} squares of 3-5 px near decoy_rgb,
                        # pick-and-place's training seed 0; results/README.md, session 31). Off: no sign (a 40-epoch
                        # fine-tuning of that net lost both rows; picking +12 with obstacles against a control, p 0.39)
 decoy_rgb: [0.85, 0.77, 0.05]   # the block's colour as rendered in the default scene (mean of its pixels in a demo frame)
+shift: ${oc.select:task.shift,0}   # per sequence, every frame (and the image targets alike) moved by one offset of up to n px,
+                                   # or [nx, ny] per axis; a task may set its own (picking: [4, 0], sideways along the A..E
+                                   # line; pick_place keeps 0, off). Out of the training key when off

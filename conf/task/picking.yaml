@@ -6,6 +6,11 @@ placement_noise: 0.005    # uniform +-5 mm on x and y at every reset
 image_size: 64
 joint_dim: 8              # 7 arm joints + gripper command
 attention_points: 5       # SPAN's k (the paper leaves it open): 5 as in EIPL's SARNN; the block and the hand
+shift: [4, 0]             # augmentation=default's frame shift for this task (pick_place keeps 0, off): every frame of a
+                          # sequence moved by one offset of up to 4 px sideways, the image targets alike, so that what is left
+                          # to read is where the block sits against the hand, not in the frame. Over six development draws
+                          # untaught 91 of 120 trials against 45, taught 179 of 180 against 179, the other scenes 681 of 900
+                          # against 582; in pick-and-place it lost one seed's taught blocks (results/README.md, sessions 50-51)
 positions: [A, B, C, D, E]
 taught: [A, C, E]
 places: []

@@ -71,8 +71,8 @@ def train_key(cfg: DictConfig, dataset: ds.Dataset) -> dict:
         if not model.get(name):  # off: the key of trainings made before the option existed
             model.pop(name, None)
     augmentation = specs.plain(cfg.augmentation)
-    for name, also in (("patches", ()), ("decoys", ("decoy_rgb",))):
-        if not augmentation.get(name):  # off: the key of trainings made before the option existed
+    for name, also in (("patches", ()), ("decoys", ("decoy_rgb",)), ("shift", ())):
+        if _off(augmentation.get(name)):  # off: the key of trainings made before the option existed
             for k in (name, *also):
                 augmentation.pop(k, None)
     key = {"format": TRAIN_FORMAT, "dataset": dataset.manifest["key"], "model": model,
@@ -84,6 +84,11 @@ def train_key(cfg: DictConfig, dataset: ds.Dataset) -> dict:
     if init_seed is not None:  # likewise
         key["init_seed"] = init_seed
     return key
+
+
+def _off(value) -> bool:
+    """An option at its off value: 0, null, or a per-axis list of zeros (augmentation.shift=[0,0])."""
+    return not value or (isinstance(value, (list, tuple)) and not any(value))
 
 
 def train_dir(cfg: DictConfig, dataset: ds.Dataset) -> Path:
