@@ -306,8 +306,8 @@ def test_sweeps_still_reach_their_committed_checkpoints(folder, job, tmp_path, c
     """A recipe change that alters a table's training key must come with a re-run: the committed
     results/ name the checkpoint a sweep job would train, and `spanexp-eval` replays it. Precision
     `auto` keys bf16 on a CPU with bfloat16 units and float32 elsewhere, so the test runs as if on
-    the kind of CPU the committed training was made on (Table I's: AMX-BF16; Table III's since
-    session 29: AVX2 only)."""
+    the kind of CPU the committed training was made on (Table I's since session 52: AVX512-BF16, a
+    bfloat16 CPU as AMX is; Table III's since session 29: AVX2 only)."""
     from types import SimpleNamespace
 
     from spanexp import io
