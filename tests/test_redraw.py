@@ -93,3 +93,63 @@ def test_a_resumed_draw_that_had_failed_its_check_is_stopped_again():
         trainer = SimpleNamespace(should_stop=False)
         sel.on_train_start(trainer, None)
         assert trainer.should_stop is stops and (sel.rejected == {"sheet": 18.2}) is stops
+
+
+def _run_checks(rule, block_px_by_epoch, monkeypatch, last_draw=False):
+    """Drive the selection's checks through epochs with the block point at the given distances."""
+    from contextlib import nullcontext
+    from types import SimpleNamespace
+
+    from spanexp.pipeline import selection as selection_mod
+    from spanexp.sim.situation import Situation
+    from spanexp.sim.tasks import TaskSpec
+
+    monkeypatch.setattr(selection_mod, "save_checkpoint", lambda trainer, path: None)
+    sel = selection_mod.ClosedLoopSelection(TaskSpec(name="picking"), Situation(), ["A"], "unused.ckpt",
+                                            redraw=rule, last_draw=last_draw)
+    module = SimpleNamespace(net=SimpleNamespace(stage=0), has_average=False, averaged=nullcontext,
+                             log=lambda *a, **k: None, selectable=lambda epoch: True)
+    trainer = SimpleNamespace(should_stop=False, callback_metrics={"train/loss": 0.1}, current_epoch=0)
+    for epoch, px in block_px_by_epoch.items():
+        sel.rollouts = lambda m, px=px: (0.5, {"block": px, "hand": 1.0})
+        trainer.current_epoch = epoch - 1
+        sel.on_train_epoch_end(trainer, module)
+        if trainer.should_stop:
+            break
+    return sel, trainer
+
+
+def test_until_epoch_repeats_the_check_so_a_block_point_lost_late_starts_the_draw_over(monkeypatch):
+    """Session 52's failed picking draw kept its block point to epoch 70 and lost it by epoch 90: a check at
+    epoch 20 alone passes it; with until_epoch every selection check up to that epoch is a redraw check."""
+    lost_late = {20: 2.3, 30: 3.6, 40: 2.1, 50: 18.0, 60: 17.0}
+    once = redraw.rule({"objects": ["block"]}, ("block", "hand"), 10, 20)
+    sel, trainer = _run_checks(once, lost_late, monkeypatch)
+    assert not trainer.should_stop and sel.rejected is None and [h["epoch"] for h in sel.history] == [20, 30, 40, 50, 60]
+    assert [e for e, h in ((h["epoch"], h) for h in sel.history) if "redraw" in h] == [20]
+    repeated = redraw.rule({"objects": ["block"], "until_epoch": 60}, ("block", "hand"), 10, 20)
+    assert [e for e in (10, 20, 30, 60, 70) if repeated.checks(e)] == [20, 30, 60]
+    sel, trainer = _run_checks(repeated, lost_late, monkeypatch)
+    assert trainer.should_stop and sel.rejected == {"block": 18.0} and sel.rejected_epoch == 50
+    # a loss after until_epoch is not checked; the last allowed draw is trained on whatever it shows
+    sel, trainer = _run_checks(redraw.rule({"objects": ["block"], "until_epoch": 40}, ("block", "hand"), 10, 20),
+                               lost_late, monkeypatch)
+    assert not trainer.should_stop and "redraw" not in sel.history[-1]
+    sel, trainer = _run_checks(repeated, lost_late, monkeypatch, last_draw=True)
+    assert not trainer.should_stop and sel.history[3]["redraw"]["missed"] == {"block": 18.0}
+    # a resume of a draw stopped at a later check (killed before it was recorded) is stopped again
+    resumed = type(sel)(sel.task, sel.situation, ["A"], "unused.ckpt", redraw=repeated, last_draw=False)
+    resumed.load_state_dict({"best": [0.5, -0.1], "history": sel.history[:4]})
+    stop = type(trainer)(should_stop=False)
+    resumed.on_train_start(stop, None)
+    assert stop.should_stop and resumed.rejected_epoch == 50
+
+
+def test_until_epoch_is_checked_and_stays_out_of_keys_when_unset(compose_cfg):
+    with pytest.raises(ValueError, match="until_epoch=10 is before"):
+        redraw.rule({"objects": ["block"], "until_epoch": 10}, ("block", "hand"), 10, 20)
+    assert "until_epoch" not in redraw.settings({"objects": ["sheet"], "until_epoch": None})
+    assert redraw.settings({"objects": ["block"], "until_epoch": 150})["until_epoch"] == 150
+    place = compose_cfg("run", ["task=pick_place", "task.demos.per_position=1", "preview=false"])
+    assert place.selection.redraw.until_epoch is None
+    assert "until_epoch" not in stages.train_key(place, stages.collect_stage(place, progress=False))["selection"]["redraw"]

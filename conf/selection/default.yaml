@@ -15,5 +15,7 @@ redraw:                 # start over from a new draw when, at selection check `e
   objects: ${oc.select:task.attention_objects,[]}
   max_px: 10.0
   epoch: 20
+  until_epoch: null     # also check at every selection check after `epoch` up to this one (null = at `epoch` only):
+                        # a draw can lose its block point later (picking, session 52); not in the key while null
   max_draws: 6          # the last draw is trained to the end whatever its points show; at seed 2 draws 0-4 all
                         # missed the sheet (session 16): 5 of the 8 draws seen so far missed it

@@ -8,7 +8,10 @@ session 16). This rule is our choice (the paper trains once): at `epoch`, a draw
 miss any of `objects` by more than `max_px` is stopped and the training starts again from a new
 draw (initial weights and shuffling from a seed derived from the configured one). Draw 0 uses
 the configured seed itself, so a training that passes the check is the training it always was.
-The last allowed draw is trained to the end whatever it shows, and says so.
+The last allowed draw is trained to the end whatever it shows, and says so. With `until_epoch` the
+check is made again at every selection check up to that epoch: a picking draw can keep its block point
+to epoch 70 and lose it by epoch 90 (results/README.md, session 52), which a check at `epoch` alone
+cannot see. A draw stopped late costs more; `until_epoch` bounds how late.
 """
 from __future__ import annotations
 
@@ -30,6 +33,13 @@ class RedrawRule:
     max_px: float
     epoch: int
     max_draws: int
+    until_epoch: Optional[int] = None
+
+    def checks(self, epoch: int) -> bool:
+        """Whether the selection check at `epoch` (a due one) is also a redraw check."""
+        if self.until_epoch is None:
+            return epoch == self.epoch
+        return self.epoch <= epoch <= self.until_epoch
 
     def missed(self, start_points: Mapping[str, float]) -> dict[str, float]:
         """The required objects whose nearest attention point is further than max_px."""
@@ -41,8 +51,11 @@ def settings(cfg: Optional[Mapping[str, Any]]) -> Optional[dict[str, Any]]:
     also what enters the training key: nothing when off, so those keys stay as they were."""
     if not cfg or not cfg.get("objects"):
         return None
-    return {"objects": [str(o) for o in cfg["objects"]], "max_px": float(cfg.get("max_px", 10.0)),
-            "epoch": int(cfg.get("epoch", 20)), "max_draws": int(cfg.get("max_draws", 6))}
+    s = {"objects": [str(o) for o in cfg["objects"]], "max_px": float(cfg.get("max_px", 10.0)),
+         "epoch": int(cfg.get("epoch", 20)), "max_draws": int(cfg.get("max_draws", 6))}
+    if cfg.get("until_epoch") is not None:  # only when set, so that the keys made before it stay as they were
+        s["until_epoch"] = int(cfg["until_epoch"])
+    return s
 
 
 def rule(cfg: Optional[Mapping[str, Any]], available: Sequence[str], every_n_epochs: int,
@@ -64,7 +77,11 @@ def rule(cfg: Optional[Mapping[str, Any]], available: Sequence[str], every_n_epo
                          f"pick one of those epochs")
     if s["max_draws"] < 1:
         raise ValueError(f"selection.redraw.max_draws={s['max_draws']}: give 1 or more (1 = never start over)")
-    return RedrawRule(tuple(s["objects"]), s["max_px"], epoch, s["max_draws"])
+    until = s.get("until_epoch")
+    if until is not None and until < epoch:
+        raise ValueError(f"selection.redraw.until_epoch={until} is before selection.redraw.epoch={epoch}; give an "
+                         f"epoch >= {epoch}, or null to check at epoch {epoch} only")
+    return RedrawRule(tuple(s["objects"]), s["max_px"], epoch, s["max_draws"], until)
 
 
 def draw_seed(seed: int, draw: int) -> int:

@@ -43,6 +43,7 @@ class ClosedLoopSelection(Callback):
         self.seconds = 0.0
         self.redraw, self.last_draw = redraw, last_draw
         self.rejected: Optional[dict[str, float]] = None  # the objects a rejected draw's points missed
+        self.rejected_epoch: Optional[int] = None
         self._env = None
 
     def _due(self, epoch: int) -> bool:
@@ -76,8 +77,8 @@ class ClosedLoopSelection(Callback):
                 save_checkpoint(trainer, self.path)
                 self.history[-1]["selected"] = True
         self.seconds += time.perf_counter() - start
-        if self.redraw is not None and epoch == self.redraw.epoch:
-            self._check_points(trainer, points)
+        if self.redraw is not None and self.redraw.checks(epoch):
+            self._check_points(trainer, points, epoch)
 
     def on_train_start(self, trainer, pl_module) -> None:
         # A resume of a draw stopped at its check but killed before it was recorded as rejected: stop it again.
@@ -85,22 +86,23 @@ class ClosedLoopSelection(Callback):
             return
         for h in self.history:
             verdict = h.get("redraw")
-            if h["epoch"] == self.redraw.epoch and isinstance(verdict, dict) and verdict.get("missed"):
-                self.rejected = dict(verdict["missed"])
+            if self.redraw.checks(h["epoch"]) and isinstance(verdict, dict) and verdict.get("missed"):
+                self.rejected, self.rejected_epoch = dict(verdict["missed"]), h["epoch"]
                 trainer.should_stop = True
+                return
 
-    def _check_points(self, trainer, points: dict[str, float]) -> None:
+    def _check_points(self, trainer, points: dict[str, float], epoch: int) -> None:
         if not points:  # a net without attention points (MRAE): nothing to check
             self.history[-1]["redraw"] = "no attention points"
             return
         missed = self.redraw.missed(points)
         self.history[-1]["redraw"] = {"missed": missed, "max_px": self.redraw.max_px}
         if missed and not self.last_draw:
-            self.rejected = missed
+            self.rejected, self.rejected_epoch = missed, epoch
             trainer.should_stop = True
         elif missed:
             print(f"[spanexp] the attention points miss {missed} (px, limit {self.redraw.max_px}) at epoch "
-                  f"{self.redraw.epoch} in the last allowed draw: trained to the end anyway", file=sys.stderr)
+                  f"{epoch} in the last allowed draw: trained to the end anyway", file=sys.stderr)
 
     def _select_raw(self, trainer, pl_module, loss: float) -> tuple[float, dict[str, float]]:
         success, points = self.rollouts(pl_module)

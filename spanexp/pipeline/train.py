@@ -85,9 +85,9 @@ def train(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progre
             if selection is None or selection.rejected is None:
                 break
             print(f"[spanexp] draw {draw} (seed {seed}): the attention points miss {selection.rejected} (px, "
-                  f"limit {rule.max_px}) at epoch {rule.epoch}; starting draw {draw + 1}", file=sys.stderr)
+                  f"limit {rule.max_px}) at epoch {selection.rejected_epoch}; starting draw {draw + 1}", file=sys.stderr)
             rejected = redraw.reject(run_dir, {"draw": draw, "seed": seed,
-                                               "epoch": rule.epoch, "missed_px": selection.rejected,
+                                               "epoch": selection.rejected_epoch, "missed_px": selection.rejected,
                                                "seconds": round(fit_seconds, 2), "history": selection.history},
                                      [run_dir / "checkpoints", run_dir / "csv", selection.path,
                                       selection.path.with_name(SELECTED_RAW)])
