@@ -558,6 +558,35 @@ def test_ghost_block_share_one_draws_only_block_coloured_ghosts_and_names_its_ow
     assert all(far) and far
 
 
+def test_ghost_like_block_false_draws_no_block_coloured_box_and_names_its_own_dataset(compose_cfg):
+    """task.demos.ghost_like_block=false: over many draws no ghost is a box near the block's yellow
+    (yellow ghosts are cylinders or spheres, boxes keep away from the colour), yellow ghosts still
+    come; the default (true) keeps the key of earlier datasets."""
+    from spanexp.pipeline import specs
+    from spanexp.sim import ghosts
+
+    base = ["task=picking", "task.demos.positions=[A,C,E]", "task.demos.per_position=4", "task.demos.ghosts=8"]
+    unlike = specs.collect_spec(compose_cfg("collect", [*base, "task.demos.ghost_like_block=false"]))
+    like = specs.collect_spec(compose_cfg("collect", base))
+    assert unlike.key()["ghost_like_block"] is False and "ghost_like_block" not in like.key()
+    assert "ghost_like_block" not in specs.collect_spec(compose_cfg("collect", ["task=picking",
+                                                                                 "task.demos.ghost_like_block=false"])).key()
+    yellow = np.asarray(ghosts.BLOCK_RGB)
+
+    def drawn(spec):
+        return [g for i, t in enumerate(spec.trials()) for view in spec.ghosts_of(i, t) for g in view]
+
+    def is_yellow(g):
+        return np.linalg.norm(np.asarray(g.rgba[:3]) - yellow) < ghosts.UNLIKE_BLOCK_RGB
+
+    new, old = drawn(unlike), drawn(like)
+    assert len(new) > 100 and not [g for g in new if g.shape == "box" and is_yellow(g)]
+    assert {g.shape for g in new if is_yellow(g)} == {"cylinder", "sphere"} and any(g.shape == "box" for g in new)
+    assert [g for g in old if g.shape == "box" and is_yellow(g)]  # what the option takes away
+    with pytest.raises(specs.ConfigError, match="ghost_like_block='no': give true or false"):
+        specs.collect_spec(compose_cfg("collect", [*base, "task.demos.ghost_like_block=no"]))
+
+
 def test_a_training_batch_with_ghosts_reads_a_view_and_predicts_the_clean_frames(compose_cfg, tmp_path):
     """With ghosts the datamodule hands training batches (clean frames, joints, views) and validation
     the clean frames only; the module reads one view per sequence and the loss differs from the clean

@@ -51,6 +51,8 @@ demos:
   ghost_views: 8            # with ghosts: renders of each demo, each with ghosts of its own draw
   ghost_block_share: 0.5    # with ghosts: the chance a ghost is block-coloured, else any colour (1 = none can look
                             # like the blue sheet)
+  ghost_like_block: true    # with ghosts: false = no ghost is a block-coloured box (a yellow ghost is a cylinder or a
+                            # sphere, a box takes a colour away from the block's, as the obstacles scene's are)
   perturbation:
     grasp_offset: [0.0, 0.03, 0.012]   # half-ranges (m, x y z): each demo grips the block up to +-3 cm along it and
                           # +-1.2 cm in height, and the expert centres the block, not the hand, on the sheet (our choice;

@@ -30,3 +30,5 @@ demos:
   ghost_views: 8            # with ghosts: renders of each demo, each with ghosts of its own draw; a batch reads one
   ghost_block_share: 0.5    # with ghosts: the chance a ghost is block-coloured, else any colour (1 = none can look
                             # like the blue sheet)
+  ghost_like_block: true    # with ghosts: false = no ghost is a block-coloured box (a yellow ghost is a cylinder or a
+                            # sphere, a box takes a colour away from the block's, as the obstacles scene's are)

@@ -48,6 +48,7 @@ class CollectSpec:
     ghost_views: int = 8  # with ghosts: this many renders of each demo, each with ghosts of its own draw
     ghost_block_share: float = BLOCK_SHARE  # with ghosts: the chance that a ghost is block-coloured (else any colour)
     block_spread_even: bool = False  # with block_spread: a position's n demos start at -s .. +s evenly, not by draws
+    ghost_like_block: bool = True  # with ghosts: false = no ghost is a block-coloured box (sim/ghosts.py)
 
     def __post_init__(self) -> None:
         if not isinstance(self.block_spread_even, bool):
@@ -55,6 +56,8 @@ class CollectSpec:
         if self.block_spread_even and not self.block_spread:
             raise ValueError("task.demos.block_spread_even=true goes with task.demos.block_spread=<m> > 0 (the spread "
                              "it lays out evenly)")
+        if not isinstance(self.ghost_like_block, bool):
+            raise ValueError(f"task.demos.ghost_like_block={self.ghost_like_block!r}: give true or false")
         for name, lo, hi in (("ghosts", 0, sum(ghosts.MAX_GHOSTS.values())), ("ghost_views", 1, MAX_GHOST_VIEWS)):
             n = getattr(self, name)
             if not (isinstance(n, int) and not isinstance(n, bool) and lo <= n <= hi):
@@ -84,6 +87,8 @@ class CollectSpec:
             key.pop("ghost_block_share")
         if not self.ghosts:
             key.pop("ghost_views")
+        if not self.ghosts or self.ghost_like_block:  # the ghosts before it was an option
+            key.pop("ghost_like_block")
         return key
 
     def trial_of(self, index: int, trial: Trial) -> Trial:
@@ -112,7 +117,7 @@ class CollectSpec:
             clear.append((layout.SHEET_ROW_X, trial.place.offset, layout.SHEET_HALF[0] + margin,
                           layout.SHEET_HALF[1] + margin))
         return [ghosts.draw_ghosts(np.random.default_rng([self.seed, index, 4, view]), self.ghosts, clear,
-                                   self.ghost_block_share) for view in range(self.ghost_views)]
+                                   self.ghost_block_share, self.ghost_like_block) for view in range(self.ghost_views)]
 
     def situation_of(self, index: int) -> Situation:
         """The scene demo `index` is recorded in: the situation, on table colour index mod n. A pair's
