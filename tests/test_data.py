@@ -494,6 +494,23 @@ def test_data_seed_picks_the_demos_and_leaves_the_training_seed_and_old_keys_alo
         specs.collect_spec(compose_cfg("train", [*base, "data_seed=x"]))
 
 
+def test_the_collect_command_a_training_writes_records_the_same_demos(compose_cfg, tmp_path, monkeypatch):
+    """The manifest's command, run as written, must record the dataset the training used: it carries the
+    run's task and expert overrides (ghosts, say), not the training's own (model, selection)."""
+    from spanexp.pipeline import provenance, specs, stages
+
+    given = ["task=picking", "seed=5", "data_seed=2", "model=span", "task.demos.ghosts=3",
+             "task.demos.ghost_like_block=false", "expert.close_steps=8", "selection.redraw.until_epoch=150"]
+    monkeypatch.setattr(provenance, "overrides", lambda: list(given))
+    cfg = compose_cfg("train", given)
+    command = stages.collect_command(cfg, tmp_path / "d")
+    assert command == (f"spanexp-collect task=picking situation=default seed=2 task.demos.ghosts=3 "
+                       f"task.demos.ghost_like_block=false expert.close_steps=8 dataset_dir={tmp_path / 'd'}")
+    again = compose_cfg("collect", command.split()[1:-1])
+    assert specs.collect_spec(again).key() == specs.collect_spec(cfg).key() != specs.collect_spec(
+        compose_cfg("collect", command.split()[1:4])).key()
+
+
 def test_ghosts_show_in_the_input_views_only_and_leave_physics_frames_and_old_key_alone(compose_cfg):
     """task.demos.ghosts: each of a demo's views shows ghosts of its own draw (yellow-ish or any
     colour), the clean frames, joints and positions are the ghost-free demo's byte for byte, the

@@ -11,7 +11,7 @@ from .. import io
 from ..data import dataset as ds
 from ..data import preview
 from ..data.collect import collect
-from . import redraw, specs
+from . import provenance, redraw, specs
 
 
 def dataset_dir(cfg: DictConfig, spec=None) -> Path:
@@ -23,9 +23,17 @@ def dataset_dir(cfg: DictConfig, spec=None) -> Path:
     return Path(cfg.paths.data_dir) / name
 
 
+# Overrides that shape the demos and compose alike under spanexp-collect (the task's demos, the expert).
+_DEMO_OVERRIDES = ("task.", "expert.", "expert=")
+
+
 def collect_command(cfg: DictConfig, root: Path) -> str:
+    """The spanexp-collect command that records these demos, for the manifest and for error messages:
+    with the run's task and expert overrides, so that it records the same dataset (ghosts and all)."""
     sit = cfg[specs.demo_situation_key(cfg)].name
-    return f"spanexp-collect task={cfg.task.name} situation={sit} seed={specs.data_seed(cfg)} dataset_dir={root}"
+    extra = [o for o in provenance.overrides() if o.lstrip("+~").startswith(_DEMO_OVERRIDES)]
+    return " ".join([f"spanexp-collect task={cfg.task.name} situation={sit} seed={specs.data_seed(cfg)}", *extra,
+                     f"dataset_dir={root}"])
 
 
 def collect_stage(cfg: DictConfig, progress: bool = True, record: bool = False) -> ds.Dataset:
