@@ -126,7 +126,7 @@ def test_until_epoch_repeats_the_check_so_a_block_point_lost_late_starts_the_dra
     once = redraw.rule({"objects": ["block"]}, ("block", "hand"), 10, 20)
     sel, trainer = _run_checks(once, lost_late, monkeypatch)
     assert not trainer.should_stop and sel.rejected is None and [h["epoch"] for h in sel.history] == [20, 30, 40, 50, 60]
-    assert [e for e, h in ((h["epoch"], h) for h in sel.history) if "redraw" in h] == [20]
+    assert [h["epoch"] for h in sel.history if "redraw" in h] == [20]
     repeated = redraw.rule({"objects": ["block"], "until_epoch": 60}, ("block", "hand"), 10, 20)
     assert [e for e in (10, 20, 30, 60, 70) if repeated.checks(e)] == [20, 30, 60]
     sel, trainer = _run_checks(repeated, lost_late, monkeypatch)

@@ -122,9 +122,9 @@ def collect_spec(cfg: DictConfig) -> CollectSpec:
     args = (spec, situation(cfg[demo_situation_key(cfg)]), tuple(blocks), tuple(places), per, data_seed(cfg),
             expert(cfg.expert), perturbation(demos.get("perturbation")), table_colours(demos.get("table_colours")),
             block_spread(demos.get("block_spread"), spec), sheet_spread(demos.get("sheet_spread"), spec))
-    ghosts = {k: demos[k] for k in ("ghosts", "ghost_views", "ghost_block_share", "ghost_like_block",
-                                "block_spread_even")
-              if demos.get(k) is not None}  # null: off, 8 views, half block-coloured; random spread
+    # null: off, 8 views, half block-coloured, like the block; random spread
+    options = ("ghosts", "ghost_views", "ghost_block_share", "ghost_like_block", "block_spread_even")
+    ghosts = {k: demos[k] for k in options if demos.get(k) is not None}
     try:  # CollectSpec checks the ghosts
         return CollectSpec(*args, **ghosts)
     except ValueError as err:
