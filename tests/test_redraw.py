@@ -6,7 +6,7 @@ import pytest
 import torch
 
 from spanexp import io
-from spanexp.pipeline import redraw, stages
+from spanexp.pipeline import redraw, specs, stages
 
 TINY = ["task=pick_place", "task.demos.per_position=1", "task.demos.places=[A]", "trainer=smoke", "preview=false",
         "logger=none", "selection.every_n_epochs=1", "selection.start_epoch=1", "selection.trials_per_position=1",
@@ -53,11 +53,19 @@ def test_redraw_settings_are_checked_and_stay_out_of_keys_where_off(compose_cfg)
     r = redraw.rule({"objects": ["block", "sheet"], "max_px": 10}, ("block", "hand", "sheet"), 10, 20)
     assert r.missed({"block": 2.0, "hand": 30.0, "sheet": 17.7}) == {"sheet": 17.7}
     assert redraw.draw_seed(7, 0) == 7 and len({redraw.draw_seed(7, d) for d in range(4)}) == 4
-    # picking names no objects: the rule is off and its keys are those of earlier trainings
-    cfg = compose_cfg("run", ["task.demos.per_position=1", "preview=false"])
-    assert cfg.selection.redraw.objects == [] and "redraw" not in stages.train_key(cfg, stages.collect_stage(cfg, progress=False))["selection"]
+    # unset objects: the task's for a model with a point loss, none (the rule off, out of the key) for the others
+    base = ["task.demos.per_position=1", "task.demos.ghosts=0", "preview=false"]
+    dataset = stages.collect_stage(compose_cfg("run", base), progress=False)
+    key = lambda *o: stages.train_key(compose_cfg("run", [*base, *o]), dataset)["selection"].get("redraw")
+    assert key() == {"objects": ["block"], "max_px": 10.0, "epoch": 20, "max_draws": 6, "until_epoch": 150}
+    for other in (["model=softmax_lstm"], ["model=dsae_lstm"], ["model=mrae"], ["alpha=zero"]):
+        assert key(*other) is None, other
+    assert key("model=softmax_lstm", "selection.redraw.objects=[block]")["objects"] == ["block"]  # named: any model
+    assert key("selection.redraw.objects=[]") is None
+    with pytest.raises(ValueError, match="give a list of objects"):
+        key("selection.redraw.objects=block")
     place = compose_cfg("run", ["task=pick_place", "task.demos.per_position=1", "preview=false"])
-    assert list(place.selection.redraw.objects) == ["block", "sheet"]
+    assert specs.redraw_settings(place)["objects"] == ["block", "sheet"] and place.selection.redraw.until_epoch is None
     with pytest.raises(ValueError, match="selection.redraw.objects"):
         stages.train_stage(compose_cfg("run", ["task.demos.per_position=1", "preview=false", "trainer=smoke",
                                                "logger=none", "selection.redraw.objects=[sheet]"]), progress=False)

@@ -11,6 +11,9 @@ shift: [4, 0]             # augmentation=default's frame shift for this task (pi
                           # to read is where the block sits against the hand, not in the frame. Over six development draws
                           # untaught 91 of 120 trials against 45, taught 179 of 180 against 179, the other scenes 681 of 900
                           # against 582; in pick-and-place it lost one seed's taught blocks (results/README.md, sessions 50-51)
+attention_objects: [block]   # selection.redraw (SPAN, alpha > 0): a draw whose points leave the block starts over; with
+redraw_until_epoch: 150   # ghosts some draws kept their block point to epoch 70 and lost it by 90 (sessions 52-53), so
+                          # the check is made at every selection check (our choice; 6 draws at most)
 positions: [A, B, C, D, E]
 taught: [A, C, E]
 places: []
@@ -23,10 +26,10 @@ demos:
     std: 0.03               # joystick demos are not clean paths). 0.03 rad raised untaught success at all three
     tau: 8                  # development seeds (B+D 45/60 against 30/60; results/README.md, session 9);
     calm_steps: 6           # task.demos.perturbation.std=0 gives the clean demos (and their cache keys) back
-  ghosts: 0                 # per view, U{0..n} objects rendered into a demo's input frames only, never into its targets
-                            # (sim/ghosts.py; our choice; 0 = off). With 3, at three development seeds the obstacles cost
-                            # 0-2 points (controls: 18, 12, -4), but the four scenes' mean moved +5.5 / +4.5 / -5.0, so by
-                            # its rule not adopted (results/README.md, session 35)
+  ghosts: 3                 # per view, U{0..3} objects rendered into a demo's input frames only, never into its targets
+                            # (sim/ghosts.py; our choice; 0 = off). With the shift and the repeated block check (above), over
+                            # six development draws the obstacles 249 of 300 trials against 143, default / dark / background
+                            # 808 of 900 against 808, untaught B + D 88 of 120 against 91 (results/README.md, sessions 52-53)
   ghost_views: 8            # with ghosts: renders of each demo, each with ghosts of its own draw; a batch reads one
   ghost_block_share: 0.5    # with ghosts: the chance a ghost is block-coloured, else any colour (1 = none can look
                             # like the blue sheet)

@@ -12,6 +12,11 @@ The last allowed draw is trained to the end whatever it shows, and says so. With
 check is made again at every selection check up to that epoch: a picking draw can keep its block point
 to epoch 70 and lose it by epoch 90 (results/README.md, session 52), which a check at `epoch` alone
 cannot see. A draw stopped late costs more; `until_epoch` bounds how late.
+
+`objects` left unset (null) means the task's `attention_objects` for a model with a point loss (SPAN with
+alpha > 0) and none for the others: only g_f ties points to objects. Without it the points need not sit on
+the block, and a rule at 10 px would stop good baselines (picking's Softmax + LSTM at 10.4 px, DSAE + LSTM at
+9.8-9.95 px, alpha = 0 at 12.7 px; results/README.md, session 53). A list names the objects for any model.
 """
 from __future__ import annotations
 
@@ -44,6 +49,13 @@ class RedrawRule:
     def missed(self, start_points: Mapping[str, float]) -> dict[str, float]:
         """The required objects whose nearest attention point is further than max_px."""
         return {n: float(start_points[n]) for n in self.objects if float(start_points[n]) > self.max_px}
+
+
+def objects(chosen: Optional[Sequence[str]], task_objects: Optional[Sequence[str]], point_loss: float) -> list[str]:
+    """The objects the rule checks: `chosen` where given, else the task's for a model with a point loss."""
+    if chosen is not None:
+        return [str(o) for o in chosen]
+    return [str(o) for o in task_objects or ()] if float(point_loss) > 0 else []
 
 
 def settings(cfg: Optional[Mapping[str, Any]]) -> Optional[dict[str, Any]]:

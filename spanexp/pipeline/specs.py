@@ -18,6 +18,7 @@ from ..sim.expert import ExpertConfig
 from ..sim.perturbation import PerturbationConfig
 from ..sim.situation import Situation, make_situation, parse_rgba
 from ..sim.tasks import TaskSpec
+from . import redraw
 
 
 class ConfigError(ValueError):
@@ -29,6 +30,19 @@ def plain(cfg: Any) -> Any:
     if isinstance(cfg, DictConfig) or OmegaConf.is_config(cfg):
         return OmegaConf.to_container(cfg, resolve=True)
     return cfg
+
+
+def redraw_settings(cfg: DictConfig) -> Optional[dict[str, Any]]:
+    """`selection.redraw` as plain values, its objects filled in (redraw.objects): what the rule and the key read."""
+    sel = cfg.get("selection")
+    raw = plain(sel.get("redraw")) if sel is not None else None
+    if not raw:
+        return None
+    chosen = raw.get("objects")
+    if chosen is not None and not isinstance(chosen, (list, tuple)):
+        raise ConfigError(f"selection.redraw.objects={chosen!r}: give a list of objects (e.g. [block, sheet]), [] for "
+                          "off, or null for the task's attention_objects on a model with a point loss")
+    return dict(raw, objects=redraw.objects(chosen, plain(cfg.task.get("attention_objects")), cfg.model.get("alpha", 0)))
 
 
 def task_spec(task: Mapping[str, Any]) -> TaskSpec:

@@ -69,7 +69,8 @@ def train_key(cfg: DictConfig, dataset: ds.Dataset) -> dict:
     trainer["precision"] = specs.train_precision(cfg)  # auto: what this CPU runs, so bf16 keys stay as they were
     selection = specs.plain(cfg.get("selection")) or {}
     selection.pop("raw_rollouts", None)  # a diagnostic beside the selection: it changes neither weights nor choice
-    rule = redraw.settings(selection.pop("redraw", None))
+    selection.pop("redraw", None)
+    rule = redraw.settings(specs.redraw_settings(cfg))
     if rule is not None and selection.get("every_n_epochs", 0) > 0:  # off: the keys of trainings made before it
         selection["redraw"] = rule
     if selection.get("every_n_epochs", 0) > 0:  # selection rolls out like evaluation does

@@ -295,7 +295,7 @@ def _redraw_rule(cfg: DictConfig) -> Optional[redraw.RedrawRule]:
         return None
     sel = cfg.selection
     available = OBJECTS if specs.task_spec(cfg.task).with_sheet else OBJECTS[:2]
-    return redraw.rule(specs.plain(sel.get("redraw")), available, int(sel.every_n_epochs), int(sel.start_epoch))
+    return redraw.rule(specs.redraw_settings(cfg), available, int(sel.every_n_epochs), int(sel.start_epoch))
 
 
 def _selection(cfg: DictConfig, run_dir: Path, rule: Optional[redraw.RedrawRule] = None, last_draw: bool = True):
