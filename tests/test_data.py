@@ -518,7 +518,8 @@ def test_ghosts_show_in_the_input_views_only_and_leave_physics_frames_and_old_ke
     from spanexp.data.collect import record_episode
     from spanexp.pipeline import specs
 
-    base = ["task=picking", "task.demos.positions=[C]", "task.demos.per_position=1", "task.episode_steps=12"]
+    base = ["task=picking", "task.demos.positions=[C]", "task.demos.per_position=1", "task.episode_steps=12",
+            "task.demos.ghosts=0"]
     plain_spec = specs.collect_spec(compose_cfg("collect", base))
     spec = specs.collect_spec(compose_cfg("collect", [*base, "task.demos.ghosts=6", "task.demos.ghost_views=3"]))
     assert not {"ghosts", "ghost_views"} & set(plain_spec.key())
