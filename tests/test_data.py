@@ -500,12 +500,14 @@ def test_the_collect_command_a_training_writes_records_the_same_demos(compose_cf
     from spanexp.pipeline import provenance, specs, stages
 
     given = ["task=picking", "seed=5", "data_seed=2", "model=span", "task.demos.ghosts=3",
-             "task.demos.ghost_like_block=false", "expert.close_steps=8", "selection.redraw.until_epoch=150"]
+             "task.demos.ghost_like_block=false", "expert.close_steps=8", "selection.redraw.until_epoch=150",
+             "train_situation.light_scale=0.7", "situation.light_scale=0.4"]
     monkeypatch.setattr(provenance, "overrides", lambda: list(given))
     cfg = compose_cfg("train", given)
     command = stages.collect_command(cfg, tmp_path / "d")
     assert command == (f"spanexp-collect task=picking situation=default seed=2 task.demos.ghosts=3 "
-                       f"task.demos.ghost_like_block=false expert.close_steps=8 dataset_dir={tmp_path / 'd'}")
+                       f"task.demos.ghost_like_block=false expert.close_steps=8 situation.light_scale=0.7 "
+                       f"dataset_dir={tmp_path / 'd'}")  # the demos' situation's field, not the evaluation's
     again = compose_cfg("collect", command.split()[1:-1])
     assert specs.collect_spec(again).key() == specs.collect_spec(cfg).key() != specs.collect_spec(
         compose_cfg("collect", command.split()[1:4])).key()

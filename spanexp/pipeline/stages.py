@@ -30,8 +30,15 @@ _DEMO_OVERRIDES = ("task.", "expert.", "expert=")
 def collect_command(cfg: DictConfig, root: Path) -> str:
     """The spanexp-collect command that records these demos, for the manifest and for error messages:
     with the run's task and expert overrides, so that it records the same dataset (ghosts and all)."""
-    sit = cfg[specs.demo_situation_key(cfg)].name
-    extra = [o for o in provenance.overrides() if o.lstrip("+~").startswith(_DEMO_OVERRIDES)]
+    key = specs.demo_situation_key(cfg)
+    sit = cfg[key].name
+    extra = []
+    for o in provenance.overrides():
+        bare = o.lstrip("+~")
+        if bare.startswith(_DEMO_OVERRIDES):
+            extra.append(o)
+        elif bare.startswith(f"{key}."):  # a field of the demos' situation: spanexp-collect calls it `situation`
+            extra.append(o.replace(f"{key}.", "situation.", 1))
     return " ".join([f"spanexp-collect task={cfg.task.name} situation={sit} seed={specs.data_seed(cfg)}", *extra,
                      f"dataset_dir={root}"])
 
