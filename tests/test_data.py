@@ -589,7 +589,7 @@ def test_ghost_like_block_false_draws_no_block_coloured_box_and_names_its_own_da
     unlike = specs.collect_spec(compose_cfg("collect", [*base, "task.demos.ghost_like_block=false"]))
     like = specs.collect_spec(compose_cfg("collect", base))
     assert unlike.key()["ghost_like_block"] is False and "ghost_like_block" not in like.key()
-    assert "ghost_like_block" not in specs.collect_spec(compose_cfg("collect", ["task=picking",
+    assert "ghost_like_block" not in specs.collect_spec(compose_cfg("collect", ["task=picking", "task.demos.ghosts=0",
                                                                                  "task.demos.ghost_like_block=false"])).key()
     yellow = np.asarray(ghosts.BLOCK_RGB)
 
