@@ -29,7 +29,9 @@ demos:
   ghosts: 3                 # per view, U{0..3} objects rendered into a demo's input frames only, never into its targets
                             # (sim/ghosts.py; our choice; 0 = off). With the shift and the repeated block check (above), over
                             # six development draws the obstacles 249 of 300 trials against 143, default / dark / background
-                            # 808 of 900 against 808, untaught B + D 88 of 120 against 91 (results/README.md, sessions 52-53)
+                            # 808 of 900 against 808, untaught B + D 88 of 120 against 91 (results/README.md, sessions 52-53).
+                            # In the tables (three training seeds, session 54): obstacles 76.7 % against 30.0, the default
+                            # scene 82.0 against 93.3, untaught 61.7 against 85.0: robust to the scene, less untaught reach
   ghost_views: 8            # with ghosts: renders of each demo, each with ghosts of its own draw; a batch reads one
   ghost_block_share: 0.5    # with ghosts: the chance a ghost is block-coloured, else any colour (1 = none can look
                             # like the blue sheet)
