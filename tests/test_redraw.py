@@ -58,7 +58,7 @@ def test_redraw_settings_are_checked_and_stay_out_of_keys_where_off(compose_cfg)
     dataset = stages.collect_stage(compose_cfg("run", base), progress=False)
     key = lambda *o: stages.train_key(compose_cfg("run", [*base, *o]), dataset)["selection"].get("redraw")
     assert key() == {"objects": ["block"], "max_px": 10.0, "epoch": 20, "max_draws": 6, "until_epoch": 150}
-    for other in (["model=softmax_lstm"], ["model=dsae_lstm"], ["model=mrae"], ["alpha=zero"]):
+    for other in (["model=softmax_lstm"], ["model=dsae_lstm"], ["model=mrae"], ["alpha=zero"], ["model.alpha=null"]):
         assert key(*other) is None, other
     assert key("model=softmax_lstm", "selection.redraw.objects=[block]")["objects"] == ["block"]  # named: any model
     assert key("selection.redraw.objects=[]") is None

@@ -42,7 +42,8 @@ def redraw_settings(cfg: DictConfig) -> Optional[dict[str, Any]]:
     if chosen is not None and not isinstance(chosen, (list, tuple)):
         raise ConfigError(f"selection.redraw.objects={chosen!r}: give a list of objects (e.g. [block, sheet]), [] for "
                           "off, or null for the task's attention_objects on a model with a point loss")
-    return dict(raw, objects=redraw.objects(chosen, plain(cfg.task.get("attention_objects")), cfg.model.get("alpha", 0)))
+    point_loss = cfg.model.get("alpha") or 0.0  # a model without the field has no point loss
+    return dict(raw, objects=redraw.objects(chosen, plain(cfg.task.get("attention_objects")), point_loss))
 
 
 def task_spec(task: Mapping[str, Any]) -> TaskSpec:
