@@ -52,10 +52,11 @@ class RedrawRule:
 
 
 def objects(chosen: Optional[Sequence[str]], task_objects: Optional[Sequence[str]], point_loss: float) -> list[str]:
-    """The objects the rule checks: `chosen` where given, else the task's for a model with a point loss."""
+    """The objects the rule checks: `chosen` where given, else the task's for a model with a point loss
+    (`settings` makes them strings)."""
     if chosen is not None:
-        return [str(o) for o in chosen]
-    return [str(o) for o in task_objects or ()] if float(point_loss) > 0 else []
+        return list(chosen)
+    return list(task_objects or ()) if float(point_loss) > 0 else []
 
 
 def settings(cfg: Optional[Mapping[str, Any]]) -> Optional[dict[str, Any]]:
