@@ -7,6 +7,8 @@ BIN := $(VENV)/bin
 # The CPU build of torch, from local disk here; a GPU user sets TORCH_SPEC (e.g. TORCH_SPEC=torch).
 TORCH_SPEC ?= torch==2.13.0
 export MUJOCO_GL ?= egl
+# Test processes (pytest-xdist): 2 halves the run on a 2-core machine (CI); more on more cores; 0 = one process.
+TEST_WORKERS ?= 2
 
 .PHONY: setup quickstart test test-slow bench paper clean
 
@@ -25,10 +27,10 @@ quickstart: setup
 	$(BIN)/spanexp-run
 
 test: setup
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS)
 
 test-slow: setup
-	$(BIN)/python -m pytest -q -m slow
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) -m slow
 
 bench: setup
 	$(BIN)/python benchmarks/collect_throughput.py
