@@ -28,7 +28,7 @@ def compose_sweep(name: str, root: Path, overrides: tuple = ()):
                        overrides=[f"hydra.searchpath=[file://{CONF}]", f"paths.root={root}", *overrides])
 
 
-@pytest.mark.parametrize("name", ["table1", "table2", "table3", "table3_pool", "alpha", "genmap", "seeds"])
+@pytest.mark.parametrize("name", ["table1", "table2", "table2_pool", "table3", "table3_pool", "alpha", "genmap", "seeds"])
 def test_sweep_composes_to_stated_job_count(name, tmp_path):
     cfg = compose_sweep(name, tmp_path)
     params = cfg.hydra.sweeper.params
@@ -324,19 +324,20 @@ def test_sweeps_still_reach_their_committed_checkpoints(folder, job, tmp_path, c
     assert stages.train_key(cfg, SimpleNamespace(manifest={"key": committed["dataset"]})) == committed
 
 
-def test_table3_pool_pools_the_committed_table3_trainings(tmp_path, cpu, monkeypatch):
-    """`spanexp-run -cd sweeps -cn table3_pool` trains (or finds) table3's trainings at seeds 0, 1, 2:
-    on the CPU kind they were made on, exactly the three committed nets that results/table3_pool pools."""
+@pytest.mark.parametrize("name,flags", [("table3_pool", {"avx2"}), ("table2_pool", {"avx2", "avx512_bf16"})])
+def test_pool_sweep_pools_the_committed_trainings(tmp_path, cpu, monkeypatch, name, flags):
+    """`spanexp-run -cd sweeps -cn table3_pool` (table2_pool) trains (or finds) table3's (table2's) trainings at
+    seeds 0, 1, 2: on the CPU kind they were made on, exactly the three committed nets that results/<name> pools."""
     from types import SimpleNamespace
 
     from spanexp import io
     from spanexp.pipeline import specs, stages
 
-    job = ROOT / "results" / "table3_pool" / "jobs" / "situation=default"
+    job = ROOT / "results" / name / "jobs" / "situation=default"
     archived = json.loads((job / "result.json").read_text())["archived"]
     committed = [json.loads(((job / link).resolve().parent / "train.json").read_text())["key"]
                  for link in [archived["checkpoint"], *archived["ensemble"]]]
-    cpu({"avx2"})
+    cpu(flags)
     made = []
 
     def fake_train(cfg, progress=True):
@@ -345,7 +346,7 @@ def test_table3_pool_pools_the_committed_table3_trainings(tmp_path, cpu, monkeyp
         return tmp_path / f"seed{cfg.seed}.ckpt"
 
     monkeypatch.setattr(stages, "train_stage", fake_train)
-    cfg = compose_sweep("table3_pool", tmp_path, ("situation=default",))
+    cfg = compose_sweep(name, tmp_path, ("situation=default",))
     fake_train(cfg)  # the job's own training, as checkpoint_for makes it
     pooled = stages.pool_stage(cfg, progress=False)
     assert made == committed
