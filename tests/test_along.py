@@ -8,7 +8,8 @@ def test_along_evaluates_each_kept_checkpoint_and_model_ckpt_once(compose_cfg, t
     from spanexp.eval import along
     from spanexp.pipeline import stages
 
-    tiny = ["task.demos.per_position=1", "task.demos.ghosts=0", "trainer=smoke", "trainer.max_epochs=2", "selection=off", "preview=false",
+    tiny = ["task.demos.per_position=1", "task.demos.ghosts=0",
+            "trainer=smoke", "trainer.max_epochs=2", "selection=off", "preview=false",
             "logger=none"]
     run_dir = stages.train_stage(compose_cfg("train", [*tiny, "trainer.keep_every_n_epochs=1"]), progress=False).parent
     extra = [f"paths.root={tmp_path}", "eval.trials_per_position=1", "eval.n_workers=1", "eval.positions=[A,B]"]

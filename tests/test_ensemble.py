@@ -49,7 +49,8 @@ def test_ensemble_sends_the_mean_and_shows_the_first_nets_info():
 def test_an_ensemble_of_one_net_twice_rolls_out_as_that_net(compose_cfg, tmp_path):
     """The pooled loop is the single net's loop (the mean of equal targets is those targets), its
     result names every checkpoint, and one net's evaluation key is what it was before the option."""
-    tiny = ["task.demos.per_position=1", "task.demos.ghosts=0", "trainer=smoke", "trainer.max_epochs=2", "selection=off", "preview=false",
+    tiny = ["task.demos.per_position=1", "task.demos.ghosts=0",
+            "trainer=smoke", "trainer.max_epochs=2", "selection=off", "preview=false",
             "logger=none"]
     run_dir = stages.train_stage(compose_cfg("train", [*tiny, "trainer.keep_every_n_epochs=1"]), progress=False).parent
     first = run_dir / "checkpoints" / "epoch_001.ckpt"
@@ -97,7 +98,8 @@ def test_pool_seeds_trains_the_job_at_the_other_seeds_and_pools_those_nets(compo
     """`eval.pool_seeds=[1]` is the job's own training plus the same config's at seed 1 (the training
     `seed=1` alone would make, so a sweep run at seeds 0 and 1 is found in the cache), rolled out as
     one policy with the pooled checkpoint's hash in the evaluation key."""
-    tiny = ["task.demos.per_position=1", "task.demos.ghosts=0", "trainer=smoke", "trainer.max_epochs=1", "selection=off", "preview=false",
+    tiny = ["task.demos.per_position=1", "task.demos.ghosts=0",
+            "trainer=smoke", "trainer.max_epochs=1", "selection=off", "preview=false",
             "logger=none", "eval.positions=[B]", "eval.trials_per_position=1", "eval.n_workers=1",
             "eval.videos=false"]
     pooled, pooled_path = stages.eval_stage(compose_cfg("run", [*tiny, "eval.pool_seeds=[1]"]), progress=False)

@@ -15,7 +15,8 @@ from spanexp.eval.metrics import normal_halfwidth, wilson
 from spanexp.pipeline import specs, stages
 from tests.conftest import ROOT
 
-QUICK = ["eval.trials_per_position=2", "eval.videos=false", "task.demos.per_position=1", "task.demos.ghosts=0", "trainer=smoke",
+QUICK = ["eval.trials_per_position=2", "eval.videos=false", "task.demos.per_position=1", "task.demos.ghosts=0",
+         "trainer=smoke",
          "selection=off", "preview=false"]
 
 
@@ -290,7 +291,8 @@ def test_weight_average_is_selected_and_the_raw_weights_are_kept_beside_it(compo
     from spanexp.pipeline.selection import SELECTED_RAW
     from tests.conftest import compose
 
-    tiny = ["task.demos.per_position=1", "task.demos.ghosts=0", "trainer=smoke", "preview=false", "logger=none", "model.ema_decay=0.9",
+    tiny = ["task.demos.per_position=1", "task.demos.ghosts=0",
+            "trainer=smoke", "preview=false", "logger=none", "model.ema_decay=0.9",
             "selection.every_n_epochs=1", "selection.start_epoch=1", "selection.trials_per_position=1"]
     cfg = compose_cfg("run", tiny)
     final = stages.train_stage(cfg, progress=False)
@@ -337,7 +339,8 @@ def test_uniform_average_is_selected_only_from_its_epoch_and_is_out_of_the_key_w
     from spanexp.pipeline import specs
     from spanexp.pipeline.selection import SELECTED_RAW
 
-    tiny = ["task.demos.per_position=1", "task.demos.ghosts=0", "trainer=smoke", "trainer.max_epochs=3", "preview=false", "logger=none",
+    tiny = ["task.demos.per_position=1", "task.demos.ghosts=0",
+            "trainer=smoke", "trainer.max_epochs=3", "preview=false", "logger=none",
             "selection.every_n_epochs=1", "selection.start_epoch=1", "selection.trials_per_position=1"]
     cfg = compose_cfg("run", [*tiny, "+model.average_from_epoch=2"])
     final = stages.train_stage(cfg, progress=False)
@@ -438,7 +441,8 @@ def test_init_seed_changes_the_initial_weights_alone(compose_cfg, tmp_path):
     from spanexp.pipeline import specs, train
     from tests.conftest import compose
 
-    tiny = ["task.demos.per_position=1", "task.demos.ghosts=0", "trainer=smoke", "preview=false", "logger=none", "selection=off", "seed=0"]
+    tiny = ["task.demos.per_position=1", "task.demos.ghosts=0",
+            "trainer=smoke", "preview=false", "logger=none", "selection=off", "seed=0"]
     own = compose_cfg("run", tiny)
     data = stages.collect_stage(own, progress=False)
     assert "init_seed" not in stages.train_key(own, data)

@@ -11,7 +11,8 @@ import pytest
 from spanexp.pipeline import stages
 from tests.conftest import ROOT
 
-TINY = ["task.demos.per_position=1", "task.demos.ghosts=0", "trainer=smoke", "selection=off", "preview=false", "logger=none"]
+TINY = ["task.demos.per_position=1", "task.demos.ghosts=0",
+        "trainer=smoke", "selection=off", "preview=false", "logger=none"]
 
 
 def _cli(module, args):

@@ -15,7 +15,8 @@ import pytest
 
 from tests.conftest import ROOT
 
-BASE = ["task.demos.per_position=1", "task.demos.ghosts=0", "trainer=smoke", "selection=off", "preview=false", "logger=none",
+BASE = ["task.demos.per_position=1", "task.demos.ghosts=0",
+        "trainer=smoke", "selection=off", "preview=false", "logger=none",
         "eval.positions=[A,B,C]", "eval.trials_per_position=2", "eval.videos=false"]
 
 
@@ -249,7 +250,8 @@ def test_kept_epoch_checkpoints_are_last_ckpt_as_it_was_and_leave_the_key_alone(
 
     from spanexp.pipeline import stages
 
-    tiny = ["task.demos.per_position=1", "task.demos.ghosts=0", "trainer=smoke", "trainer.max_epochs=3", "selection=off", "preview=false",
+    tiny = ["task.demos.per_position=1", "task.demos.ghosts=0",
+            "trainer=smoke", "trainer.max_epochs=3", "selection=off", "preview=false",
             "logger=none"]
     final = stages.train_stage(compose_cfg("train", [*tiny, "trainer.keep_every_n_epochs=2"]), progress=False)
     ckpts = final.parent / "checkpoints"
