@@ -297,6 +297,14 @@ def test_committed_results_point_at_committed_checkpoints():
     assert not missing, "archived checkpoint links that do not resolve:\n" + "\n".join(missing)
 
 
+def _as_on_the_cpu_it_was_made_on(cpu, key: dict) -> None:
+    """Precision `auto` keys bf16 on a CPU with bfloat16 units and float32 elsewhere: pretend to be the
+    kind of CPU a committed training (its key) was made on."""
+    made_in = key["trainer"]["precision"]
+    assert made_in in ("bf16-mixed", "32-true"), made_in
+    cpu({"amx_bf16"} if made_in == "bf16-mixed" else {"avx2"})
+
+
 @pytest.mark.parametrize("folder, job", [("table1", "model=span"), ("table1", "model=softmax_lstm"),
                                          ("seeds", "seed=1"), ("seeds", "seed=2"),
                                          ("table3", "situation=default"),
@@ -316,16 +324,14 @@ def test_sweeps_still_reach_their_committed_checkpoints(folder, job, tmp_path, c
     result = json.loads((ROOT / "results" / folder / "jobs" / job / "result.json").read_text())
     ckpt = (ROOT / "results" / folder / "jobs" / job / result["archived"]["checkpoint"]).resolve()
     committed = json.loads((ckpt.parent / "train.json").read_text())["key"]
-    made_in = committed["trainer"]["precision"]
-    assert made_in in ("bf16-mixed", "32-true"), made_in
-    cpu({"amx_bf16"} if made_in == "bf16-mixed" else {"avx2"})
+    _as_on_the_cpu_it_was_made_on(cpu, committed)
     cfg = compose_sweep(folder.split("_seed")[0], tmp_path, tuple(job.split(",")))  # table3_seed1: table3 at seed=1
     assert io.config_hash(specs.collect_spec(cfg).key()) == committed["dataset"]  # the same demos
     assert stages.train_key(cfg, SimpleNamespace(manifest={"key": committed["dataset"]})) == committed
 
 
-@pytest.mark.parametrize("name,flags", [("table3_pool", {"avx2"}), ("table2_pool", {"avx2", "avx512_bf16"})])
-def test_pool_sweep_pools_the_committed_trainings(tmp_path, cpu, monkeypatch, name, flags):
+@pytest.mark.parametrize("name", ["table3_pool", "table2_pool"])
+def test_pool_sweep_pools_the_committed_trainings(tmp_path, cpu, monkeypatch, name):
     """`spanexp-run -cd sweeps -cn table3_pool` (table2_pool) trains (or finds) table3's (table2's) trainings at
     seeds 0, 1, 2: on the CPU kind they were made on, exactly the three committed nets that results/<name> pools."""
     from types import SimpleNamespace
@@ -337,7 +343,7 @@ def test_pool_sweep_pools_the_committed_trainings(tmp_path, cpu, monkeypatch, na
     archived = json.loads((job / "result.json").read_text())["archived"]
     committed = [json.loads(((job / link).resolve().parent / "train.json").read_text())["key"]
                  for link in [archived["checkpoint"], *archived["ensemble"]]]
-    cpu(flags)
+    _as_on_the_cpu_it_was_made_on(cpu, committed[0])
     made = []
 
     def fake_train(cfg, progress=True):
