@@ -121,7 +121,7 @@ def test_bad_override_names_value_and_options(tmp_path, override, needle):
 def test_augmentation_noises_inputs_only_and_offsets_are_per_sequence():
     import torch
 
-    from spanexp.data.datamodule import Augmentation
+    from spanexp.data.augmentation import Augmentation
 
     torch.manual_seed(0)
     images, joints = torch.rand(3, 5, 3, 8, 8), torch.rand(3, 5, 4)
@@ -140,7 +140,7 @@ def test_shift_moves_all_frames_of_a_sequence_and_its_targets_alike():
     given (the frames read and the frames the image loss compares with); edges fill what moves in."""
     import torch
 
-    from spanexp.data.datamodule import Augmentation, shift_frames
+    from spanexp.data.augmentation import Augmentation, shift_frames
 
     torch.manual_seed(0)
     frame = torch.arange(64.0).view(1, 1, 1, 8, 8)
@@ -169,7 +169,7 @@ def test_shift_per_axis_moves_along_the_rows_only_when_asked():
     up or down; n draws as [n, n] does, so a training keyed `shift: 4` trains the same either way."""
     import torch
 
-    from spanexp.data.datamodule import Augmentation, shift_frames
+    from spanexp.data.augmentation import Augmentation, shift_frames
 
     frame = torch.arange(64.0).view(1, 1, 1, 8, 8)
     images = frame.expand(16, 2, 1, 8, 8).contiguous()
@@ -194,7 +194,7 @@ def test_shift_in_training_moves_the_image_targets_with_the_inputs():
     left in place, a net would have to learn the absolute position the shift is meant to hide."""
     import torch
 
-    from spanexp.data.datamodule import Augmentation
+    from spanexp.data.augmentation import Augmentation
     from spanexp.models.module import SequenceModule
     from spanexp.models.span import SPAN
 
@@ -221,7 +221,7 @@ def test_patches_stand_still_over_a_sequence_in_one_colour_each():
     up to n of them, each sequence its own; the joints are untouched."""
     import torch
 
-    from spanexp.data.datamodule import Augmentation
+    from spanexp.data.augmentation import Augmentation
 
     torch.manual_seed(0)
     images, joints = torch.full((64, 4, 3, 32, 32), 0.5), torch.rand(64, 4, 2)
@@ -364,7 +364,7 @@ def test_decoys_are_still_squares_near_the_objects_colour():
     standing still over a sequence; bad values are refused by name."""
     import torch
 
-    from spanexp.data.datamodule import DECOY_JITTER, Augmentation
+    from spanexp.data.augmentation import DECOY_JITTER, Augmentation
 
     torch.manual_seed(0)
     images, joints = torch.zeros(128, 3, 3, 64, 64), torch.rand(128, 3, 2)
@@ -463,7 +463,7 @@ def test_picking_demos_wander_by_default_and_std_0_gives_the_clean_key(compose_c
 def test_colour_jitter_turns_hue_about_grey_and_keeps_grey():
     import torch
 
-    from spanexp.data.datamodule import Augmentation, colour_matrix
+    from spanexp.data.augmentation import Augmentation, colour_matrix
 
     red, green, grey = torch.tensor([1.0, 0, 0]), torch.tensor([0, 1.0, 0]), torch.tensor([0.4, 0.4, 0.4])
     third = colour_matrix(torch.tensor([1 / 3]), torch.tensor([1.0]))[0]

@@ -131,8 +131,13 @@ def test_joint_feedback_matches_a_closed_loop_of_steps(compose_cfg, name):
     (["+model.joint_feedback=1.5"], "joint_feedback=1.5"),
 ])
 def test_bad_model_values_fail_clearly(compose_cfg, override, needle):
+    from spanexp.models.registry import check_model
+
+    cfg = model_cfg(compose_cfg, "span", *override)
     with pytest.raises(ValueError, match=needle):
-        build_module(model_cfg(compose_cfg, "span", *override))
+        check_model(cfg)  # the Lightning-free check the CLIs run first
+    with pytest.raises(ValueError, match=needle):
+        build_module(cfg)
 
 
 def test_unknown_model_lists_options(compose_cfg):

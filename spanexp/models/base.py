@@ -17,7 +17,7 @@ class Recurrent(nn.Module):
     def __init__(self, input_dim: int, hidden: int, joint_dim: int):
         super().__init__()
         if hidden < 1:
-            raise ValueError(f"hidden={hidden} must be >= 1")
+            raise ValueError(f"model.net.hidden={hidden} must be >= 1 (the LSTM's state size)")
         self.hidden = hidden
         self.cell = nn.LSTMCell(input_dim, hidden)
         self.joints = nn.Linear(hidden, joint_dim)

@@ -21,7 +21,7 @@ class MRAE(SequenceNet):
         if image_size % 8 or image_size < 16:
             raise ValueError(f"task.image_size={image_size}: mrae's stride-2 stack needs a multiple of 8, >= 16")
         if latent < 1:
-            raise ValueError(f"model.latent={latent} must be >= 1")
+            raise ValueError(f"model.net.latent={latent} must be >= 1")
         self.joint_dim = joint_dim
         self.side = image_size // 8
         self.encoder = nn.Sequential(conv_stack([3, 16, 32, 64], kernel=4, stride=2, padding=1), nn.Flatten(),

@@ -2,12 +2,15 @@
 from __future__ import annotations
 
 import importlib
-from typing import Any, Mapping
+from typing import TYPE_CHECKING, Any, Mapping
 
 import torch
 
 from .base import SequenceNet
-from .module import SequenceModule
+from .settings import check_settings
+
+if TYPE_CHECKING:  # the module imports Lightning (~4 s): only building one needs it
+    from .module import SequenceModule
 
 MODULE_KEYS = ("alpha", "image_weight", "joint_weight", "lr", "alpha_warmup_epochs", "stage1_fraction", "chunk",
                "joint_feedback", "initial_state", "lr_schedule", "ema_decay",
@@ -30,16 +33,31 @@ def build_net(net_cfg: Mapping[str, Any]) -> SequenceNet:
         raise ValueError(f"model.net: {err}") from None
 
 
-def build_module(model_cfg: Mapping[str, Any]) -> SequenceModule:
+def _settings(model_cfg: Mapping[str, Any]) -> dict[str, Any]:
+    return {k: model_cfg[k] for k in MODULE_KEYS if k in model_cfg}
+
+
+def check_model(model_cfg: Mapping[str, Any]) -> None:
+    """Build the net and check the training settings, as build_module would, without Lightning:
+    a bad model value fails in the time of a torch import. Raises ValueError or TypeError."""
+    if not isinstance(model_cfg.get("net"), Mapping):
+        raise ValueError("model.net is missing: a model group gives its net (model.net._target_ and sizes)")
+    build_net(model_cfg["net"])
+    check_settings(**_settings(model_cfg))
+
+
+def build_module(model_cfg: Mapping[str, Any]) -> "SequenceModule":
     """model_cfg: the resolved `model` group (a plain dict)."""
+    from .module import SequenceModule
+
     net_cfg = dict(model_cfg["net"])
     net = build_net(net_cfg)
-    kwargs = {k: model_cfg[k] for k in MODULE_KEYS if k in model_cfg}
+    kwargs = _settings(model_cfg)
     return SequenceModule(net, name=str(model_cfg.get("name", net.name)), net_config=net_cfg,
                           image_size=int(net_cfg.get("image_size", 64)), **kwargs)
 
 
-def load_checkpoint(path: str) -> tuple[SequenceModule, dict[str, Any]]:
+def load_checkpoint(path: str) -> tuple["SequenceModule", dict[str, Any]]:
     """A trained module (eval mode) and the spanexp metadata saved with it."""
     from ..io import CorruptArtefact
 

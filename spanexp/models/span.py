@@ -22,7 +22,7 @@ from .spatial_softmax import SpatialSoftmax
 def check_k_and_size(k: int, image_size: int, kernels: Sequence[int], strides: Sequence[int] | None = None,
                      model: str = "span") -> int:
     if k < 1:
-        raise ValueError(f"model.k={k}: a model needs at least one attention point (k >= 1)")
+        raise ValueError(f"model.net.k={k}: a model needs at least one attention point (k >= 1)")
     out = valid_size(image_size, kernels, strides)
     if out < 4:
         raise ValueError(

@@ -230,13 +230,12 @@ def perturbation(cfg: Optional[Mapping[str, Any]]) -> Optional[PerturbationConfi
 
 
 def validate_model(cfg: DictConfig) -> None:
-    """Build the net once (cheap) so a bad model value fails before demos are collected."""
-    from ..models.registry import build_module
-
-    from ..data.datamodule import Augmentation
+    """Build the net once (cheap, no Lightning import) so a bad model value fails before demos are collected."""
+    from ..data.augmentation import Augmentation
+    from ..models.registry import check_model
 
     try:
-        build_module(plain(cfg.model))
+        check_model(plain(cfg.model))
         if cfg.get("augmentation") is not None:
             Augmentation(**plain(cfg.augmentation))
     except (ValueError, TypeError) as err:

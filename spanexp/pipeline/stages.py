@@ -116,10 +116,10 @@ def train_dir(cfg: DictConfig, dataset: ds.Dataset) -> Path:
 
 def train_stage(cfg: DictConfig, progress: bool = True) -> Path:
     """Train (or find cached, or resume) the model; returns the final checkpoint's path."""
-    from .train import train
-
     specs.validate_model(cfg)
     specs.validate_trainer(cfg)
+    from .train import train  # Lightning (~4 s): after the checks, so that a bad value fails at once
+
     dataset = collect_stage(cfg, progress=progress)
     return train(cfg, dataset, train_dir(cfg, dataset), train_key(cfg, dataset), progress=progress)
 

@@ -93,6 +93,24 @@ def test_bad_config_fails_before_work(tmp_path, override, needle):
     assert not (tmp_path / "runs" / "train").exists()  # nothing was trained
 
 
+@pytest.mark.parametrize("override,needle", [
+    ("model.lr=-1", "model.lr=-1 must be > 0"),
+    ("+model.net.foo=1", "unexpected keyword argument 'foo'"),
+    ("model.net.hidden=0", "model.net.hidden=0 must be >= 1"),
+    ("augmentation.shift=99", "augmentation.shift=99"),
+])
+def test_a_bad_model_value_fails_before_lightning_is_imported(tmp_path, override, needle):
+    """The model and augmentation checks need torch only: Lightning's ~4 s import comes after them."""
+    code = ("import runpy, sys\n"
+            "try:\n    runpy.run_module('spanexp.train', run_name='__main__')\n"
+            "except SystemExit as exit_:\n    print('exit', exit_.code, 'lightning' in sys.modules)\n")
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    out = subprocess.run([sys.executable, "-c", code, f"paths.root={tmp_path}", *TINY, override], cwd=ROOT, env=env,
+                         capture_output=True, text=True, timeout=300)
+    assert needle in out.stderr, out.stderr[-2000:]
+    assert out.stdout.split()[-3:] == ["exit", "2", "False"], out.stdout[-500:]
+
+
 def test_disk_full_while_writing_keeps_the_previous_file(tmp_path, monkeypatch):
     import errno
 
