@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -48,6 +49,50 @@ def test_eipl_round_trip(tiny_picking, tmp_path):
     i2, j2 = ds.open_dataset(back.root).arrays()
     np.testing.assert_array_equal(i2, images)
     np.testing.assert_array_equal(j2, joints)
+
+
+@pytest.mark.parametrize("shape,joints_nan,needle", [
+    ((2, 5, 48, 64, 3), False, "48x64 frames of 3 channels"),
+    ((2, 5, 32, 32, 4), False, "32x32 frames of 4 channels"),
+    ((2, 5, 32, 32, 3), True, "NaN or infinite values in episodes [1]"),
+])
+def test_eipl_import_refuses_what_no_model_reads(tmp_path, shape, joints_nan, needle):
+    src = tmp_path / "eipl"
+    src.mkdir()
+    joints = np.zeros(shape[:2] + (6,), np.float32)
+    if joints_nan:
+        joints[1, 3, 2] = np.nan
+    np.save(src / "images.npy", np.zeros(shape, np.uint8))
+    np.save(src / "joints.npy", joints)
+    with pytest.raises(ValueError, match=re.escape(needle)):
+        eipl.import_eipl(src, tmp_path / "imported")
+    assert not (tmp_path / "imported").exists()  # nothing half-written
+
+
+def test_eipl_cli_imports_once_and_never_writes_over_another_dataset(tmp_path, capsys):
+    def eipl_folder(name, value):
+        src = tmp_path / name
+        src.mkdir()
+        np.save(src / "images.npy", np.full((2, 5, 32, 32, 3), value, np.uint8))
+        np.save(src / "joints.npy", np.full((2, 5, 6), value, np.float32))
+        return src
+
+    a, b, out = eipl_folder("a", 1), eipl_folder("b", 2), tmp_path / "my_robot"
+    assert eipl.main(["import", str(a), str(out)]) == 0
+    assert "task.image_size=32 task.joint_dim=6" in capsys.readouterr().out
+    manifest = (out / ds.MANIFEST).read_bytes()
+    assert eipl.main(["import", str(a), str(out)]) == 0  # the same source again: already there
+    assert eipl.main(["import", str(b), str(out)]) == 2  # another source: refused
+    assert "already holds a dataset" in capsys.readouterr().err
+    assert (out / ds.MANIFEST).read_bytes() == manifest
+    np.testing.assert_array_equal(ds.open_dataset(out).arrays()[1], np.full((2, 5, 6), 1, np.float32))
+    (tmp_path / "notes").mkdir()
+    (tmp_path / "notes" / "todo.txt").write_text("mine")
+    assert eipl.main(["import", str(b), str(tmp_path / "notes")]) == 2
+    assert "not an empty folder (todo.txt)" in capsys.readouterr().err
+    assert sorted(p.name for p in (tmp_path / "notes").iterdir()) == ["todo.txt"]
+    assert eipl.main(["export", str(out), str(tmp_path / "back")]) == 0
+    np.testing.assert_array_equal(np.load(tmp_path / "back" / "images.npy"), np.full((2, 5, 32, 32, 3), 1, np.uint8))
 
 
 def test_corruption_is_detected_with_path_and_fix(tiny_picking, tmp_path):

@@ -65,7 +65,8 @@ class EpisodeDataModule(L.LightningDataModule):
         data = ds.open_dataset(self.dataset_dir)
         if self.expect_joint_dim is not None and data.joint_dim != self.expect_joint_dim:
             raise ValueError(f"dataset {data.root} has joint_dim={data.joint_dim}, the model expects "
-                             f"{self.expect_joint_dim} (task.joint_dim): use a dataset of this task")
+                             f"{self.expect_joint_dim} (task.joint_dim): use a dataset of this task, or, for your own "
+                             f"robot's episodes, set task.joint_dim={data.joint_dim}")
         if self.expect_task and data.task not in (self.expect_task, "imported"):
             raise ValueError(f"dataset {data.root} was recorded for task={data.task}, not {self.expect_task}")
         images, joints, ghosts = data.arrays_with_ghosts()

@@ -100,7 +100,7 @@ def open_dataset(root: str | os.PathLike) -> Dataset:
         why = "does not exist" if not root.exists() else "has no manifest.json (collection did not finish)"
         raise FileNotFoundError(
             f"dataset {root} {why}: run `spanexp-collect` with the same task/situation/seed "
-            "(it resumes an unfinished one), or import one with spanexp.data.eipl.import_eipl"
+            "(it resumes an unfinished one), or import one with `python -m spanexp.data.eipl import SRC OUT`"
         )
     try:
         manifest = io.read_json(path)

@@ -6,6 +6,7 @@
 from __future__ import annotations
 
 import os
+import sys
 from pathlib import Path
 from typing import Any, Optional
 
@@ -43,7 +44,17 @@ def import_eipl(src_dir: str | os.PathLike, out_dir: str | os.PathLike, task: st
         )
     if images.dtype != np.uint8:
         raise ValueError(f"{src}/images.npy is {images.dtype}; EIPL stores uint8 images in 0..255")
+    if images.shape[2] != images.shape[3] or images.shape[4] != 3:
+        raise ValueError(f"{src}/images.npy holds {images.shape[2]}x{images.shape[3]} frames of {images.shape[4]} "
+                         "channels: the models read square RGB frames [N, T, H, H, 3]; crop or resize them first")
+    if not np.isfinite(joints).all():
+        bad = sorted({int(i) for i in np.argwhere(~np.isfinite(joints))[:, 0]})
+        raise ValueError(f"{src}/joints.npy has NaN or infinite values in episodes {bad}: drop or repair them first")
     out = Path(out_dir)
+    key = io.sha256_file(src / "joints.npy")[:10]
+    existing = _existing(out, key)
+    if existing is not None:
+        return existing
     entries = []
     for i in range(images.shape[0]):
         extra = (meta or [{}] * images.shape[0])[i]
@@ -57,6 +68,53 @@ def import_eipl(src_dir: str | os.PathLike, out_dir: str | os.PathLike, task: st
                         "place_position": episode.meta.get("place_position"), "success": True})
     info = {"task": task, "situation": "imported", "seed": None, "image_size": int(images.shape[2]),
             "joint_dim": int(joints.shape[2]), "episode_steps": int(images.shape[1]),
-            "source": str(src), "key": io.sha256_file(src / "joints.npy")[:10],
-            "command": f"python -c 'from spanexp.data.eipl import import_eipl; import_eipl(\"{src}\", \"{out}\")'"}
+            "source": str(src), "key": key, "command": f"python -m spanexp.data.eipl import {src} {out}"}
     return ds.write_manifest(out, entries, info)
+
+
+def _existing(out: Path, key: str) -> Optional[ds.Dataset]:
+    """The dataset already imported from these joints into `out`, or None for an empty folder (or
+    one an interrupted import left episodes in). Anything else there is refused, never written over."""
+    if ds.is_complete(out):
+        have = ds.open_dataset(out)
+        if have.manifest.get("key") == key:
+            return have
+        raise FileExistsError(f"{out} already holds a dataset ({have.manifest.get('source') or 'recorded'}, "
+                              f"{len(have)} episodes): import into another folder, or delete that one first")
+    others = [p.name for p in out.iterdir() if not p.name.startswith("episode_")] if out.is_dir() else []
+    if out.exists() and (not out.is_dir() or others):
+        raise FileExistsError(f"{out} is not an empty folder ({', '.join(sorted(others)[:3]) or 'a file'}): give a "
+                              "new folder for the imported dataset")
+    return None
+
+
+def main(argv: Optional[list[str]] = None) -> int:
+    """`python -m spanexp.data.eipl import SRC OUT` / `export DATASET OUT`."""
+    import argparse
+
+    parser = argparse.ArgumentParser(prog="python -m spanexp.data.eipl", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="verb", required=True)
+    imp = sub.add_parser("import", help="an EIPL folder (images.npy, joints.npy) -> a spanexp dataset directory")
+    imp.add_argument("src")
+    imp.add_argument("out")
+    imp.add_argument("--task", default="imported", help="the task name written into the manifest")
+    exp = sub.add_parser("export", help="a spanexp dataset directory -> EIPL's layout")
+    exp.add_argument("dataset")
+    exp.add_argument("out")
+    args = parser.parse_args(argv)
+    try:
+        if args.verb == "import":
+            data = import_eipl(args.src, args.out, task=args.task)
+            print(f"{data.root}: {len(data)} episodes, image_size {data.manifest['image_size']}, joint_dim "
+                  f"{data.joint_dim}; train with spanexp-train dataset_dir={data.root} "
+                  f"task.image_size={data.manifest['image_size']} task.joint_dim={data.joint_dim}")
+        else:
+            print(export_eipl(ds.open_dataset(args.dataset), args.out))
+    except (FileNotFoundError, FileExistsError, ValueError) as err:
+        print(f"python -m spanexp.data.eipl: error: {err}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -12,6 +12,7 @@ import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
 from ..data.collect import CollectSpec
+from ..data.dataset import Dataset
 from ..models import precision
 from ..sim import layout
 from ..sim.expert import ExpertConfig
@@ -241,6 +242,20 @@ def validate_model(cfg: DictConfig) -> None:
     except (ValueError, TypeError) as err:
         raise ConfigError(str(err)) from None
     init_checkpoint(cfg)
+
+
+def dataset_fits(cfg: DictConfig, dataset: Dataset) -> None:
+    """The frames and joints of `dataset` must be the sizes the net is built for; a robot's own
+    episodes (dataset_dir=...) otherwise fail deep in the first training step with a tensor error."""
+    net = cfg.model.net
+    have = {"image_size": dataset.manifest.get("image_size"), "joint_dim": dataset.joint_dim}
+    differ = [f"{name} {have[name]} in the dataset, {net.get(name)} in the model"
+              for name in ("image_size", "joint_dim") if have[name] is not None and net.get(name) is not None
+              and int(have[name]) != int(net.get(name))]
+    if differ:
+        fix = " ".join(f"task.{name}={have[name]}" for name in ("image_size", "joint_dim") if have[name] is not None)
+        raise ConfigError(f"dataset {dataset.root} does not fit the model ({'; '.join(differ)}): for these episodes "
+                          f"set {fix}, or use a dataset of task={cfg.task.name}")
 
 
 def init_checkpoint(cfg: DictConfig) -> Optional[dict[str, Any]]:

@@ -53,8 +53,8 @@ def collect_stage(cfg: DictConfig, progress: bool = True, record: bool = False) 
     root = dataset_dir(cfg, spec)
     if cfg.get("dataset_dir") and not record and not ds.is_complete(root) and not any(root.glob("episode_*.npz")):
         raise specs.ConfigError(f"dataset_dir={root} holds no dataset (no {ds.MANIFEST}): point it at a folder written "
-                                "by spanexp-collect or spanexp.data.eipl.import_eipl, or record the simulated demos "
-                                f"there first: {collect_command(cfg, root)}")
+                                "by spanexp-collect or `python -m spanexp.data.eipl import`, or record the simulated "
+                                f"demos there first: {collect_command(cfg, root)}")
     if root.exists() and not ds.is_complete(root):
         print(f"[spanexp] resuming unfinished collection in {root}", file=sys.stderr)
     dataset = collect(spec, root, n_workers=int(cfg.get("n_workers", 1)), command=collect_command(cfg, root),
@@ -121,6 +121,7 @@ def train_stage(cfg: DictConfig, progress: bool = True) -> Path:
     from .train import train  # Lightning (~4 s): after the checks, so that a bad value fails at once
 
     dataset = collect_stage(cfg, progress=progress)
+    specs.dataset_fits(cfg, dataset)
     return train(cfg, dataset, train_dir(cfg, dataset), train_key(cfg, dataset), progress=progress)
 
 

@@ -93,6 +93,25 @@ def test_bad_config_fails_before_work(tmp_path, override, needle):
     assert not (tmp_path / "runs" / "train").exists()  # nothing was trained
 
 
+def test_episodes_of_other_sizes_are_refused_with_the_overrides_that_fit(compose_cfg, tmp_path):
+    """A robot's own episodes (dataset_dir) with frames or joints the net is not built for."""
+    import numpy as np
+
+    from spanexp.data import eipl
+    from spanexp.pipeline import specs
+
+    src = tmp_path / "eipl"
+    src.mkdir()
+    np.save(src / "images.npy", np.zeros((2, 5, 48, 48, 3), np.uint8))
+    np.save(src / "joints.npy", np.zeros((2, 5, 6), np.float32))
+    eipl.import_eipl(src, tmp_path / "my_robot")
+    cfg = compose_cfg("train", [*TINY, f"dataset_dir={tmp_path / 'my_robot'}", f"paths.root={tmp_path}"])
+    with pytest.raises(specs.ConfigError, match="image_size 48 in the dataset, 64 in the model; joint_dim 6 in the "
+                                                "dataset, 8 in the model.*set task.image_size=48 task.joint_dim=6"):
+        stages.train_stage(cfg, progress=False)
+    assert not (tmp_path / "runs" / "train").exists()
+
+
 @pytest.mark.parametrize("override,needle", [
     ("model.lr=-1", "model.lr=-1 must be > 0"),
     ("+model.net.foo=1", "unexpected keyword argument 'foo'"),
