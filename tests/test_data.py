@@ -79,7 +79,7 @@ def test_eipl_cli_imports_once_and_never_writes_over_another_dataset(tmp_path, c
 
     a, b, out = eipl_folder("a", 1), eipl_folder("b", 2), tmp_path / "my_robot"
     assert eipl.main(["import", str(a), str(out)]) == 0
-    assert "task.image_size=32 task.joint_dim=6" in capsys.readouterr().out
+    assert "task.image_size=32 task.joint_dim=6 selection=off" in capsys.readouterr().out
     manifest = (out / ds.MANIFEST).read_bytes()
     assert eipl.main(["import", str(a), str(out)]) == 0  # the same source again: already there
     assert eipl.main(["import", str(b), str(out)]) == 2  # another source: refused

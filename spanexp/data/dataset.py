@@ -43,6 +43,11 @@ class Dataset:
     def task(self) -> str:
         return str(self.manifest.get("task", "unknown"))
 
+    @property
+    def imported(self) -> bool:
+        """Episodes from elsewhere (a robot's, through spanexp.data.eipl), not recorded in our simulator."""
+        return self.manifest.get("situation") == "imported"
+
     def rebuild_hint(self) -> str:
         return self.manifest.get("command", f"rm -r {self.root} and run the command that made it")
 

@@ -107,7 +107,7 @@ def main(argv: Optional[list[str]] = None) -> int:
             data = import_eipl(args.src, args.out, task=args.task)
             print(f"{data.root}: {len(data)} episodes, image_size {data.manifest['image_size']}, joint_dim "
                   f"{data.joint_dim}; train with spanexp-train dataset_dir={data.root} "
-                  f"task.image_size={data.manifest['image_size']} task.joint_dim={data.joint_dim}")
+                  f"task.image_size={data.manifest['image_size']} task.joint_dim={data.joint_dim} selection=off")
         else:
             print(export_eipl(ds.open_dataset(args.dataset), args.out))
     except (FileNotFoundError, FileExistsError, ValueError) as err:

@@ -246,7 +246,8 @@ def validate_model(cfg: DictConfig) -> None:
 
 def dataset_fits(cfg: DictConfig, dataset: Dataset) -> None:
     """The frames and joints of `dataset` must be the sizes the net is built for; a robot's own
-    episodes (dataset_dir=...) otherwise fail deep in the first training step with a tensor error."""
+    episodes (dataset_dir=...) otherwise fail deep in the first training step with a tensor error,
+    and the selection's simulator rollouts at its first check, 20 epochs in."""
     net = cfg.model.net
     have = {"image_size": dataset.manifest.get("image_size"), "joint_dim": dataset.joint_dim}
     differ = [f"{name} {have[name]} in the dataset, {net.get(name)} in the model"
@@ -256,6 +257,10 @@ def dataset_fits(cfg: DictConfig, dataset: Dataset) -> None:
         fix = " ".join(f"task.{name}={have[name]}" for name in ("image_size", "joint_dim") if have[name] is not None)
         raise ConfigError(f"dataset {dataset.root} does not fit the model ({'; '.join(differ)}): for these episodes "
                           f"set {fix}, or use a dataset of task={cfg.task.name}")
+    if dataset.imported and int((cfg.get("selection") or {}).get("every_n_epochs", 0) or 0) > 0:
+        raise ConfigError(f"dataset {dataset.root} was imported ({dataset.manifest.get('source')}), not recorded in the "
+                          "simulator, so the checkpoint selection's closed-loop rollouts in the simulator cannot judge "
+                          "nets trained on it: add selection=off (model.ckpt is then the last epoch's weights)")
 
 
 def init_checkpoint(cfg: DictConfig) -> Optional[dict[str, Any]]:

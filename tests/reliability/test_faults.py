@@ -109,6 +109,10 @@ def test_episodes_of_other_sizes_are_refused_with_the_overrides_that_fit(compose
     with pytest.raises(specs.ConfigError, match="image_size 48 in the dataset, 64 in the model; joint_dim 6 in the "
                                                 "dataset, 8 in the model.*set task.image_size=48 task.joint_dim=6"):
         stages.train_stage(cfg, progress=False)
+    fits = [o for o in TINY if not o.startswith("selection=")] + ["task.image_size=48", "task.joint_dim=6"]
+    cfg = compose_cfg("train", [*fits, f"dataset_dir={tmp_path / 'my_robot'}", f"paths.root={tmp_path}"])
+    with pytest.raises(specs.ConfigError, match="imported .* not recorded in the simulator.*add selection=off"):
+        stages.train_stage(cfg, progress=False)  # the selection's rollouts would fail 20 epochs in
     assert not (tmp_path / "runs" / "train").exists()
 
 
