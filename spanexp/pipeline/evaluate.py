@@ -94,12 +94,18 @@ def trained_precisions(cfg: DictConfig, ckpt: Optional[Path]) -> list[Optional[s
 
 
 @functools.lru_cache(maxsize=64)
-def _precision_of(path: str, mtime_ns: int, size: int) -> Optional[str]:
+def _meta_of(path: str, mtime_ns: int, size: int) -> Optional[dict]:
     import torch
 
     try:
-        meta = torch.load(path, map_location="cpu", weights_only=True).get("spanexp", {})
+        return torch.load(path, map_location="cpu", weights_only=True).get("spanexp", {})
     except Exception:  # a damaged file: load_checkpoint says so, naming it and the fix
+        return None
+
+
+def _precision_of(path: str, mtime_ns: int, size: int) -> Optional[str]:
+    meta = _meta_of(path, mtime_ns, size)
+    if meta is None:
         return None
     if meta.get("precision"):  # written into every checkpoint since session 50
         return str(meta["precision"])
@@ -132,6 +138,13 @@ def check_checkpoint(cfg: DictConfig, meta: dict, ckpt: Path) -> None:
     trained_size = int(meta["model"]["net"].get("image_size", 64))
     if trained_size != int(cfg.task.image_size):
         raise specs.ConfigError(f"checkpoint {ckpt} takes {trained_size}px images, task.image_size={cfg.task.image_size}")
+    trained = meta.get("task") or {}
+    if "places" in trained and bool(trained["places"]) != bool(cfg.task.get("places")):
+        # same joints and frames, so nothing above tells them apart; every trial would just fail
+        kind = {True: "pick-and-place (a block set down on a sheet)", False: "picking (no sheet)"}
+        raise specs.ConfigError(f"checkpoint {ckpt} was trained for {kind[bool(trained['places'])]}, task="
+                                f"{cfg.task.name} is {kind[bool(cfg.task.get('places'))]}: pass "
+                                f"task={trained.get('name')}")
 
 
 def eval_key(cfg: DictConfig, ckpt: Optional[Path]) -> dict:
@@ -152,6 +165,12 @@ def evaluate(cfg: DictConfig, ckpt: Optional[Path], out_dir: Path, extra: Option
              progress: bool = True) -> dict:
     """Run the protocol (or return the finished result) and write out_dir/result.json."""
     key = io.config_hash(eval_key(cfg, ckpt))
+    if str(cfg.policy) == "model":  # a net of another model or task fails here, not after the workers start
+        for path in [ckpt, *ensemble_paths(cfg)]:
+            stat = Path(path).stat()
+            meta = _meta_of(str(path), stat.st_mtime_ns, stat.st_size)
+            if meta and "model" in meta:
+                check_checkpoint(cfg, meta, Path(path))
     out_dir.mkdir(parents=True, exist_ok=True)
     result_path = out_dir / RESULT
     with FileLock(str(out_dir) + ".lock"):

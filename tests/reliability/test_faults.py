@@ -134,6 +134,25 @@ def test_a_bad_model_value_fails_before_lightning_is_imported(tmp_path, override
     assert out.stdout.split()[-3:] == ["exit", "2", "False"], out.stdout[-500:]
 
 
+def test_a_net_of_another_task_or_model_is_refused_before_any_trial(compose_cfg, tmp_path):
+    """Picking and pick-and-place nets take the same joints and frames: only the metadata tells them apart."""
+    from spanexp.pipeline import specs
+
+    picking, pick_place = (ROOT / "results/checkpoints" / name / "model.ckpt"  # committed: nothing to train
+                           for name in ("span-picking-384fa78f2d", "span-pick_place-0ce3f52fc1"))
+    base = [f"paths.root={tmp_path}", "logger=none", "eval.videos=false"]
+    with pytest.raises(specs.ConfigError, match=r"trained for picking \(no sheet\), task=pick_place .* pass task=picking"):
+        stages.eval_stage(compose_cfg("eval", [*base, f"ckpt_path={picking}", "task=pick_place"]), progress=False)
+    with pytest.raises(specs.ConfigError, match=r"trained for pick-and-place .* task=picking .* pass task=pick_place"):
+        stages.eval_stage(compose_cfg("eval", [*base, f"ckpt_path={pick_place}"]), progress=False)
+    with pytest.raises(specs.ConfigError, match="holds a span model, but model=mrae: pass model=span"):
+        stages.eval_stage(compose_cfg("eval", [*base, f"ckpt_path={picking}", "model=mrae"]), progress=False)
+    with pytest.raises(specs.ConfigError, match=f"checkpoint {picking} was trained for picking"):  # a pool's nets too
+        stages.eval_stage(compose_cfg("eval", [*base, f"ckpt_path={pick_place}", "task=pick_place",
+                                               f"eval.ensemble=[{picking}]"]), progress=False)
+    assert not (tmp_path / "runs" / "eval").exists()  # no trial ran, no folder was made
+
+
 def test_disk_full_while_writing_keeps_the_previous_file(tmp_path, monkeypatch):
     import errno
 
