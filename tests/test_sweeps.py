@@ -126,6 +126,26 @@ def test_alpha_sweep_jobs_do_not_pool_into_the_paper_tables(tmp_path):
     assert alpha.loc[0.0, "untaught_%"] == 0.0 and alpha.loc[1.0, "untaught_%"] == 100.0
 
 
+def test_a_maps_trials_at_a_to_e_stay_out_of_the_paper_tables(tmp_path):
+    """The genmap's offsets include A..E, with trials of their own: a whole run's aggregate must give
+    Table I and the alpha row from the tables' jobs alone, and the map from the map's jobs alone."""
+    _fixture_results(tmp_path)
+    offsets = [-0.045, 0.0, 0.045]  # 0.0 is C, so its trials are labelled "C"
+    trials = [{"block_position": "C" if x == 0 else f"{x:.3f}", "block_offset": x, "taught": x == 0, "success": False,
+               "seed": 100 + i} for i, x in enumerate(offsets)]
+    r = {"task": "picking", "model": "span", "situation": "default", "alpha": 1.0, "seed": 0, "trials": trials,
+         "success_rate": {"all": 0.0}, "config": {"eval": {"trials_per_position": 1, "positions": offsets}},
+         "figures": {}, "sweep": "genmap"}
+    (tmp_path / "map").mkdir()
+    (tmp_path / "map" / "result.json").write_text(json.dumps(r))
+    df = agg.trials_frame(agg.find_results([tmp_path])[0])
+    t1 = agg.table1(df).set_index("model")
+    assert t1.loc["span", "n"] == 5 and t1.loc["span", "all_%"] == 100.0  # not 6 trials, one failed at C
+    assert agg.alpha_table(df).set_index("alpha").loc[1.0, "n"] == 5
+    span_map = agg.genmap_table(df).query("model == 'span'")
+    assert list(span_map.offset_cm) == [-4.5, 0.0, 4.5] and set(span_map.n) == {1} and set(span_map.k) == {0}
+
+
 def test_aggregate_writes_only_the_tables_asked_for(tmp_path):
     _fixture_results(tmp_path / "jobs")
     summary = agg.aggregate([str(tmp_path / "jobs")], tmp_path / "out", figures=False, tables=["table1"])

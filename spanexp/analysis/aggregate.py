@@ -55,9 +55,17 @@ def identity(r: dict) -> str:
                       sort_keys=True, default=str)
 
 
+def _named(label: str) -> bool:
+    return label in "ABCDE" and len(label) == 1
+
+
 def trials_frame(results: list[dict]) -> pd.DataFrame:
+    """One row per trial. `labelled`: at a named position A..E of an evaluation of named positions
+    only, the paper's protocol; a map over block offsets (the genmap) also passes A..E, with its own
+    trials, and would otherwise add them to Tables I-III when a whole run is aggregated."""
     rows = []
     for r in results:
+        protocol = all(_named(t["block_position"]) for t in r["trials"])
         for t in r["trials"]:
             dx, dy = t.get("sheet_dxy_m") or (None, None)
             gx, gy = t.get("grip_dxy_m") or (None, None)
@@ -71,7 +79,7 @@ def trials_frame(results: list[dict]) -> pd.DataFrame:
                          "jitter_px": (t.get("attention") or {}).get("mean_jitter_px"),
                          "outcome": t.get("outcome"), "sheet_offset_m": t.get("sheet_offset_m"),
                          "sheet_dx_m": dx, "sheet_dy_m": dy, "grip_dx_m": gx, "grip_dy_m": gy,
-                         "labelled": t["block_position"] in "ABCDE" and len(t["block_position"]) == 1})
+                         "protocol": protocol, "labelled": protocol and _named(t["block_position"])})
     return pd.DataFrame(rows)
 
 
@@ -169,6 +177,8 @@ def alpha_table(df: pd.DataFrame) -> pd.DataFrame:
 
 def genmap_table(df: pd.DataFrame) -> pd.DataFrame:
     d = _paper_alpha(df[(df.task == "picking") & (df.situation == "default")])
+    if (~d.protocol).any():  # a map's own trials, not Table I's at A..E beside them
+        d = d[~d.protocol]
     if d.empty:
         return pd.DataFrame()
     g = d.groupby(["model", "block_offset"]).success.agg(["sum", "count"]).reset_index()
