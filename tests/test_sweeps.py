@@ -146,6 +146,20 @@ def test_a_maps_trials_at_a_to_e_stay_out_of_the_paper_tables(tmp_path):
     assert list(span_map.offset_cm) == [-4.5, 0.0, 4.5] and set(span_map.n) == {1} and set(span_map.k) == {0}
 
 
+def test_pooled_nets_trials_stay_out_of_the_single_nets_rows(tmp_path):
+    """table2_pool's jobs beside table2's in one aggregate: Table II stays the single net's; alone, the pool's."""
+    _fixture_results(tmp_path)
+    pool = json.loads((tmp_path / "a" / "result.json").read_text())
+    pool.update(ensemble=["other.ckpt"], trials=[dict(t, success=False) for t in pool["trials"]])
+    (tmp_path / "pool").mkdir()
+    (tmp_path / "pool" / "result.json").write_text(json.dumps(pool))
+    both = agg.trials_frame(agg.find_results([tmp_path])[0])
+    assert agg.table2(both).iloc[0][["all_%", "n"]].tolist() == [100.0, 5]
+    assert agg.alpha_table(both).set_index("alpha").loc[1.0, "n"] == 5
+    alone = agg.trials_frame(agg.find_results([tmp_path / "pool"])[0])
+    assert agg.table2(alone).iloc[0][["all_%", "n"]].tolist() == [0.0, 5]
+
+
 def test_aggregate_writes_only_the_tables_asked_for(tmp_path):
     _fixture_results(tmp_path / "jobs")
     summary = agg.aggregate([str(tmp_path / "jobs")], tmp_path / "out", figures=False, tables=["table1"])

@@ -79,6 +79,7 @@ def trials_frame(results: list[dict]) -> pd.DataFrame:
                          "jitter_px": (t.get("attention") or {}).get("mean_jitter_px"),
                          "outcome": t.get("outcome"), "sheet_offset_m": t.get("sheet_offset_m"),
                          "sheet_dx_m": dx, "sheet_dy_m": dy, "grip_dx_m": gx, "grip_dy_m": gy,
+                         "pooled": bool(r.get("ensemble")),
                          "protocol": protocol, "labelled": protocol and _named(t["block_position"])})
     return pd.DataFrame(rows)
 
@@ -149,10 +150,21 @@ def table3(df: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def _single_nets(d: pd.DataFrame) -> pd.DataFrame:
+    """Per model, the single nets' trials where pooled nets' (table2_pool, table3_pool) are there too:
+    a pool is a row of its own, aggregated from its sweep alone."""
+    if d.empty or "pooled" not in d:
+        return d
+    mixed = d.groupby("model").pooled.transform(lambda p: p.any() and not p.all())
+    return d[~(mixed & d.pooled)]
+
+
 def _paper_alpha(d: pd.DataFrame) -> pd.DataFrame:
     """The paper's tables and the genmap use one alpha per model (1.0 where present; the
     baselines, which have no point loss, record 0), so an alpha sweep's jobs in the same
-    directory do not pool into their rows."""
+    directory do not pool into their rows; nor do the trials of pooled nets (eval.ensemble) when single
+    nets' are there too."""
+    d = _single_nets(d)
     if d.empty or "alpha" not in d or d.alpha.isna().all():
         return d
     parts = []
@@ -164,7 +176,7 @@ def _paper_alpha(d: pd.DataFrame) -> pd.DataFrame:
 
 
 def alpha_table(df: pd.DataFrame) -> pd.DataFrame:
-    d = df[(df.task == "picking") & (df.model == "span") & (df.situation == "default") & df.labelled]
+    d = _single_nets(df[(df.task == "picking") & (df.model == "span") & (df.situation == "default") & df.labelled])
     rows = []
     for alpha, m in d.groupby("alpha"):
         a = _cell(m.success)
@@ -277,7 +289,7 @@ def write_figures(df: pd.DataFrame, out: Path) -> dict[str, Path]:
 
     out.mkdir(parents=True, exist_ok=True)
     figs = {}
-    d = df[(df.task == "picking") & (df.situation == "default") & df.labelled]
+    d = _single_nets(df[(df.task == "picking") & (df.situation == "default") & df.labelled])
     if not d.empty:
         g = d.groupby(["model", "block_position"]).success.mean().unstack(0) * 100
         ax = g.plot(kind="bar", figsize=(6, 3.5), rot=0)
@@ -316,7 +328,7 @@ def write_figures(df: pd.DataFrame, out: Path) -> dict[str, Path]:
 def place_grids(df: pd.DataFrame) -> dict[str, pd.DataFrame]:
     """Pick-and-place success (%) per block (rows) and place (columns), one grid per situation:
     Table III's four categories pool these cells, the grid shows which combinations fail."""
-    d = df[(df.task == "pick_place") & df.labelled & df.place_position.notna()]
+    d = _single_nets(df[(df.task == "pick_place") & df.labelled & df.place_position.notna()])
     grids = {sit: (m.groupby(["block_position", "place_position"]).success.mean().unstack() * 100)
              for sit, m in d.groupby("situation")}
     order = [s for s in PAPER_SITUATIONS if s in grids] + sorted(set(grids) - set(PAPER_SITUATIONS))
