@@ -103,8 +103,16 @@ def _meta_of(path: str, mtime_ns: int, size: int) -> Optional[dict]:
         return None
 
 
-def _precision_of(path: str, mtime_ns: int, size: int) -> Optional[str]:
-    meta = _meta_of(path, mtime_ns, size)
+def checkpoint_meta(path: Path) -> Optional[dict]:
+    """A checkpoint's spanexp metadata, read once per file version (None if unreadable)."""
+    stat = Path(path).stat()
+    return _meta_of(str(path), stat.st_mtime_ns, stat.st_size)
+
+
+def checkpoint_precision(path: Path) -> Optional[str]:
+    """The trainer.precision a checkpoint was trained in: from its own metadata, else from the
+    train.json of the training that wrote it (checkpoints made before session 50); None if neither says."""
+    meta = checkpoint_meta(path)
     if meta is None:
         return None
     if meta.get("precision"):  # written into every checkpoint since session 50
@@ -117,13 +125,6 @@ def _precision_of(path: str, mtime_ns: int, size: int) -> Optional[str]:
             if meta.get("train_key") in (None, io.config_hash(key)):  # that training's own record
                 return key.get("trainer", {}).get("precision")
     return None
-
-
-def checkpoint_precision(path: Path) -> Optional[str]:
-    """The trainer.precision a checkpoint was trained in: from its own metadata, else from the
-    train.json of the training that wrote it (checkpoints made before session 50); None if neither says."""
-    stat = Path(path).stat()
-    return _precision_of(str(path), stat.st_mtime_ns, stat.st_size)
 
 
 def check_checkpoint(cfg: DictConfig, meta: dict, ckpt: Path) -> None:
@@ -167,8 +168,7 @@ def evaluate(cfg: DictConfig, ckpt: Optional[Path], out_dir: Path, extra: Option
     key = io.config_hash(eval_key(cfg, ckpt))
     if str(cfg.policy) == "model":  # a net of another model or task fails here, not after the workers start
         for path in [ckpt, *ensemble_paths(cfg)]:
-            stat = Path(path).stat()
-            meta = _meta_of(str(path), stat.st_mtime_ns, stat.st_size)
+            meta = checkpoint_meta(path)
             if meta and "model" in meta:
                 check_checkpoint(cfg, meta, Path(path))
     out_dir.mkdir(parents=True, exist_ok=True)
