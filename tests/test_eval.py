@@ -269,6 +269,29 @@ def test_cli_multirun_over_situations_trains_once(tmp_path):
     assert len(evals) == 2
 
 
+EVAL_IN_PROCESS = """
+import sys
+from spanexp.cli.eval import main
+try:
+    main()
+except SystemExit as err:
+    sys.exit(err.code)
+print("lightning imported:", "lightning" in sys.modules)
+"""
+
+
+def test_an_evaluation_never_imports_lightning(tmp_path):
+    """spanexp-eval and each spawned rollout worker load the bare net (models/trained.py): Lightning's
+    import is ~2.5 s of a worker's start (benchmarks/policy_startup.py)."""
+    ckpt = ROOT / "results/checkpoints/span-picking-384fa78f2d/model.ckpt"
+    args = ["model=span", f"ckpt_path={ckpt}", "eval.videos=false", "eval.positions=[C]", "eval.trials_per_position=1",
+            "eval.n_workers=1", f"paths.root={tmp_path}", f"hydra.run.dir={tmp_path / 'hydra'}"]
+    out = subprocess.run([sys.executable, "-c", EVAL_IN_PROCESS, *args], cwd=ROOT, capture_output=True, text=True,
+                         timeout=300, env={**os.environ, "PYTHONPATH": str(ROOT)})
+    assert out.returncode == 0, out.stderr[-3000:]
+    assert "all 100.0%" in out.stdout and "lightning imported: False" in out.stdout, out.stdout[-2000:]
+
+
 def test_table_row_names_block_and_place_categories_for_pick_and_place():
     from spanexp.analysis.report import table_row
 

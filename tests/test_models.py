@@ -7,7 +7,7 @@ import pytest
 import torch
 
 from spanexp.data.datamodule import EpisodeDataModule
-from spanexp.models.registry import build_module, load_checkpoint
+from spanexp.models.registry import build_module, load_checkpoint, load_trained
 from spanexp.pipeline import specs
 
 MODELS = ["span", "softmax_lstm", "dsae_lstm", "mrae"]
@@ -37,6 +37,9 @@ def test_fast_dev_run_and_checkpoint_round_trip(compose_cfg, synthetic, tmp_path
     j = torch.rand(1, 8)
     module.eval()
     assert torch.allclose(back.net.step(x, j)[0]["joints"], module.net.step(x, j)[0]["joints"])
+    bare, _ = load_trained(str(path))  # what evaluations load: the same net without Lightning, the same outputs
+    assert bare.name == back.name and torch.equal(bare.joint_bounds, back.joint_bounds) and bool(bare.bounds_set)
+    assert all(torch.equal(a, b) for a, b in zip(bare.net.step(x, j)[0].values(), back.net.step(x, j)[0].values()))
 
 
 # Bound on the joint MSE (normalised joints) after 120 full-batch Adam steps on 4 tiny
@@ -169,6 +172,7 @@ def test_learned_initial_state_trains_and_round_trips(compose_cfg, synthetic, tm
     trainer.save_checkpoint(tmp_path / "m.ckpt")
     back, _ = load_checkpoint(str(tmp_path / "m.ckpt"))
     torch.testing.assert_close(back.net.recurrent.h0, module.net.recurrent.h0)
+    torch.testing.assert_close(load_trained(str(tmp_path / "m.ckpt"))[0].net.recurrent.h0, module.net.recurrent.h0)
     with pytest.raises(ValueError, match="initial_state"):
         build_module(model_cfg(compose_cfg, "span", "model.initial_state=random"))
 

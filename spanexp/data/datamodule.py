@@ -14,21 +14,7 @@ from torch.utils.data import DataLoader, Dataset, TensorDataset
 
 from . import dataset as ds
 from .augmentation import Augmentation
-
-
-def fit_bounds(joints: np.ndarray, margin: float = 0.05, min_range: float = 1e-3) -> np.ndarray:
-    """[2, D] (min, max) over episodes and time, widened by `margin` of the range on each side."""
-    lo, hi = joints.min(axis=(0, 1)), joints.max(axis=(0, 1))
-    span = np.maximum(hi - lo, min_range)
-    return np.stack([lo - margin * span, hi + margin * span]).astype(np.float32)
-
-
-def normalize(joints, bounds):
-    return (joints - bounds[0]) / (bounds[1] - bounds[0])
-
-
-def denormalize(joints, bounds):
-    return joints * (bounds[1] - bounds[0]) + bounds[0]
+from .normalization import denormalize, fit_bounds, normalize, to_model_images  # noqa: F401 (re-exported)
 
 
 def split_episodes(n: int, val_episodes: int, seed: int) -> tuple[list[int], list[int]]:
@@ -107,7 +93,3 @@ class EpisodeDataModule(L.LightningDataModule):
             return []
         return DataLoader(self._val, batch_size=self.batch_size, num_workers=self.num_workers)
 
-
-def to_model_images(images_uint8: torch.Tensor) -> torch.Tensor:
-    """uint8 [..., H, W, 3] -> float [..., 3, H, W] in [0, 1]."""
-    return images_uint8.movedim(-1, -3).float().div_(255.0)

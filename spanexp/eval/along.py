@@ -48,9 +48,9 @@ def eval_config(ckpt: Path, situation: str, seed: int, extra: list[str]):
     """The `spanexp-eval` config for one checkpoint: its own task and model, development trials, no videos."""
     from hydra import compose, initialize_config_dir
 
-    from ..models.registry import load_checkpoint
+    from ..models.registry import load_trained
 
-    meta = load_checkpoint(str(ckpt))[1]
+    meta = load_trained(str(ckpt))[1]
     own = {"task": meta.get("task", {}).get("name", "picking"), "model": meta["model"].get("name", "span")}
     given = {o.split("=", 1)[0] for o in extra}
     # `task=<file>` or `model=<file>` among the overrides wins: a training on one's own episodes may carry a task

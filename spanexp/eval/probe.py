@@ -119,9 +119,9 @@ def _trial(pair: str, task):
 
 
 def _task_name(ckpt: Path) -> str:
-    from ..models.registry import load_checkpoint
+    from ..models.registry import load_trained
 
-    return load_checkpoint(str(ckpt))[1].get("task", {}).get("name", "picking")
+    return load_trained(str(ckpt))[1].get("task", {}).get("name", "picking")
 
 
 def load_situation(name: str):
@@ -146,7 +146,7 @@ def base_joint_table(ckpt: Path, offsets=OFFSETS, steps=(10, 30, 60), seed: int 
     import torch
 
     from ..data.collect import CollectSpec, record_episode
-    from ..models.registry import load_checkpoint
+    from ..models.registry import load_trained
     from ..policy.model_policy import ModelPolicy
     from ..sim import layout
     from ..sim.env import make_env
@@ -155,7 +155,7 @@ def base_joint_table(ckpt: Path, offsets=OFFSETS, steps=(10, 30, 60), seed: int 
     from .rollout import run_trial
 
     torch.set_num_threads(1)
-    module, meta = load_checkpoint(str(ckpt))
+    module, meta = load_trained(str(ckpt))
     if meta.get("task", {}).get("name", "picking") != "picking":
         raise ValueError(f"{ckpt} was trained for {meta['task']['name']}; use place_stage_table for it")
     task = _probe_task(meta, "picking")
@@ -188,13 +188,13 @@ def teacher_forced_table(ckpt: Path, labels=("A", "B", "C", "D", "E"), step: int
     import torch
 
     from ..data.collect import CollectSpec, record_episode
-    from ..models.registry import load_checkpoint
+    from ..models.registry import load_trained
     from ..sim import layout
     from ..sim.situation import Situation
     from ..sim.tasks import Trial
 
     torch.set_num_threads(1)
-    module, meta = load_checkpoint(str(ckpt))
+    module, meta = load_trained(str(ckpt))
     if meta.get("task", {}).get("name", "picking") != "picking":
         raise ValueError(f"{ckpt} was trained for {meta['task']['name']}; the teacher-forced readout is for picking")
     spec = CollectSpec(_probe_task(meta, "picking"), situation or Situation(), expert=_still_config())
@@ -242,7 +242,7 @@ def place_stage_table(ckpt: Path, blocks=("A", "C", "E"), places=("A", "C", "E")
     along the block's 9.5 cm side)."""
     import torch
 
-    from ..models.registry import load_checkpoint
+    from ..models.registry import load_trained
     from ..policy.model_policy import ModelPolicy
     from ..sim import layout
     from ..sim.env import make_env
@@ -251,7 +251,7 @@ def place_stage_table(ckpt: Path, blocks=("A", "C", "E"), places=("A", "C", "E")
     from .rollout import run_trial
 
     torch.set_num_threads(1)
-    module, meta = load_checkpoint(str(ckpt))
+    module, meta = load_trained(str(ckpt))
     if meta.get("task", {}).get("name") != "pick_place":
         raise ValueError(f"{ckpt} was not trained for pick_place; use base_joint_table for picking models")
     task = _probe_task(meta, "pick_place")
@@ -277,13 +277,13 @@ def handover_table(ckpt: Path, pairs=("C", "A", "E"), handovers=(0, 30, 45, 60),
     cm). `grip_shift` (m along the line) moves the expert's grasp on the block."""
     import torch
 
-    from ..models.registry import load_checkpoint
+    from ..models.registry import load_trained
     from ..policy.model_policy import ModelPolicy
     from ..sim.env import make_env
     from ..sim.situation import Situation
 
     torch.set_num_threads(1)
-    module, meta = load_checkpoint(str(ckpt))
+    module, meta = load_trained(str(ckpt))
     name = meta.get("task", {}).get("name", "picking")
     task = _probe_task(meta, name)
     _check_pairs(pairs, task, name)
@@ -320,11 +320,11 @@ def point_shift_table(ckpt: Path, situation, pairs=("A", "C", "E"), until: int =
     import torch
 
     from ..data.collect import CollectSpec, record_episode
-    from ..models.registry import load_checkpoint
+    from ..models.registry import load_trained
     from ..sim.situation import Situation
 
     torch.set_num_threads(1)
-    module, meta = load_checkpoint(str(ckpt))
+    module, meta = load_trained(str(ckpt))
     name = meta.get("task", {}).get("name", "picking")
     task = _probe_task(meta, name)
     _check_pairs(pairs, task, name)
@@ -372,7 +372,7 @@ def _net_on_demo(module, images: np.ndarray, joints: np.ndarray) -> dict:
     """The net's teacher-forced outputs on one recorded demo (batch of one)."""
     import torch
 
-    from ..data.datamodule import normalize, to_model_images
+    from ..data.normalization import normalize, to_model_images
 
     x = to_model_images(torch.from_numpy(np.ascontiguousarray(images))[None])
     j = torch.from_numpy(normalize(joints, module.joint_bounds.numpy()).astype(np.float32))[None]
@@ -383,7 +383,7 @@ def _net_on_demo(module, images: np.ndarray, joints: np.ndarray) -> dict:
 def teacher_forced_base_joint(module, images: np.ndarray, joints: np.ndarray) -> np.ndarray:
     """Joint 0 (rad) that the net predicts for each step 1..T-1 from the recorded steps before
     it; index 0 holds the recorded start."""
-    from ..data.datamodule import denormalize
+    from ..data.normalization import denormalize
 
     bounds = module.joint_bounds.numpy()
     pred = _net_on_demo(module, images, joints)["joints"][0].numpy()

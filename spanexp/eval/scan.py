@@ -44,13 +44,13 @@ def scan_table(ckpt: Path, pairs=("A", "B", "C", "D", "E"), until: int = 45, see
     import torch
 
     from ..data.collect import CollectSpec, record_episode
-    from ..models.registry import load_checkpoint
+    from ..models.registry import load_trained
     from ..sim.env import make_env, project
     from ..sim.situation import Distractor, Situation
     from .probe import _net_on_demo, _probe_task, _still_config, _trial
 
     torch.set_num_threads(1)
-    module, meta = load_checkpoint(str(ckpt))
+    module, meta = load_trained(str(ckpt))
     if meta.get("task", {}).get("name", "picking") != "picking":
         raise ValueError(f"{ckpt}: --scan is for picking models (the block's points; a pick_place net has a sheet too)")
     task = _probe_task(meta, "picking")

@@ -49,7 +49,7 @@ def sheet_points(module, env, expert, block: str, places: Sequence[str], seed: i
     over the first `steps` frames of the still expert's trial block -> place, for each place."""
     import torch
 
-    from ..data.datamodule import to_model_images
+    from ..data.normalization import to_model_images
     from ..sim import layout
     from ..sim.tasks import Trial
 
@@ -89,7 +89,7 @@ def sheet_swap_table(ckpt, pairs: Sequence[tuple[str, str]], targets: Sequence[s
     block, which points read the sheet and how far they move from A to E (px)."""
     import torch
 
-    from ..models.registry import load_checkpoint
+    from ..models.registry import load_trained
     from ..policy.model_policy import ModelPolicy
     from ..sim import layout
     from ..sim.env import make_env
@@ -99,7 +99,7 @@ def sheet_swap_table(ckpt, pairs: Sequence[tuple[str, str]], targets: Sequence[s
     from .rollout import run_trial
 
     torch.set_num_threads(1)
-    module, meta = load_checkpoint(str(ckpt))
+    module, meta = load_trained(str(ckpt))
     if meta.get("task", {}).get("name") != "pick_place":
         raise ValueError(f"{ckpt} was not trained for pick_place: --sheet-swap asks where a net places a block")
     task = _probe_task(meta, "pick_place")

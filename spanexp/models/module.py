@@ -168,7 +168,7 @@ class SequenceModule(L.LightningModule):
         return total, terms, out
 
     def _batch(self, batch):
-        from ..data.datamodule import to_model_images
+        from ..data.normalization import to_model_images
 
         images_u8, joints = batch[0], batch[1]
         return to_model_images(images_u8), joints
@@ -176,7 +176,7 @@ class SequenceModule(L.LightningModule):
     def training_loss(self, batch):
         """A batch of demos with ghosts (sim/ghosts.py) carries the frames the net reads third,
         in several views; the loss always compares with the clean frames."""
-        from ..data.datamodule import to_model_images
+        from ..data.normalization import to_model_images
 
         images, joints = self._batch(batch)
         inputs = images

@@ -11,6 +11,7 @@ from .settings import check_settings
 
 if TYPE_CHECKING:  # the module imports Lightning (~4 s): only building one needs it
     from .module import SequenceModule
+    from .trained import TrainedNet
 
 MODULE_KEYS = ("alpha", "image_weight", "joint_weight", "lr", "alpha_warmup_epochs", "stage1_fraction", "chunk",
                "joint_feedback", "initial_state", "lr_schedule", "ema_decay",
@@ -59,6 +60,23 @@ def build_module(model_cfg: Mapping[str, Any]) -> "SequenceModule":
 
 def load_checkpoint(path: str) -> tuple["SequenceModule", dict[str, Any]]:
     """A trained module (eval mode) and the spanexp metadata saved with it."""
+    ckpt, meta = _read_checkpoint(path)
+    module = build_module(meta["model"])
+    module.load_state_dict(ckpt["state_dict"])
+    module.eval()
+    return module, meta
+
+
+def load_trained(path: str) -> tuple["TrainedNet", dict[str, Any]]:
+    """The trained net without its LightningModule (eval mode) and the metadata: what a policy,
+    a rollout worker or a figure needs, without importing Lightning."""
+    from .trained import trained_net
+
+    ckpt, meta = _read_checkpoint(path)
+    return trained_net(meta["model"], ckpt["state_dict"]), meta
+
+
+def _read_checkpoint(path: str) -> tuple[dict[str, Any], dict[str, Any]]:
     from ..io import CorruptArtefact
 
     try:
@@ -71,7 +89,4 @@ def load_checkpoint(path: str) -> tuple["SequenceModule", dict[str, Any]]:
     meta = ckpt.get("spanexp")
     if meta is None:
         raise ValueError(f"{path} is not a spanexp checkpoint (no 'spanexp' metadata): train it with spanexp-train")
-    module = build_module(meta["model"])
-    module.load_state_dict(ckpt["state_dict"])
-    module.eval()
-    return module, meta
+    return ckpt, meta

@@ -48,7 +48,7 @@ def make_policy(cfg: DictConfig, env, ckpt: Optional[Path]):
         return HoldStill()
     if kind != "model":
         raise specs.ConfigError(f"policy={kind!r} is unknown: use model, expert or hold")
-    from ..models.registry import load_checkpoint
+    from ..models.registry import load_trained
     from ..policy.model_policy import ModelPolicy
 
     import torch
@@ -57,7 +57,7 @@ def make_policy(cfg: DictConfig, env, ckpt: Optional[Path]):
     policies = []
     precision = specs.eval_precision(cfg, trained_precisions(cfg, ckpt))
     for path in [ckpt, *ensemble_paths(cfg)]:
-        module, meta = load_checkpoint(str(path))
+        module, meta = load_trained(str(path))
         check_checkpoint(cfg, meta, path)
         policies.append(ModelPolicy(module, input_mix=float(cfg.eval.input_mix), precision=precision))
     if len(policies) == 1:
@@ -99,7 +99,7 @@ def _meta_of(path: str, mtime_ns: int, size: int) -> Optional[dict]:
 
     try:
         return torch.load(path, map_location="cpu", weights_only=True).get("spanexp", {})
-    except Exception:  # a damaged file: load_checkpoint says so, naming it and the fix
+    except Exception:  # a damaged file: load_trained says so, naming it and the fix
         return None
 
 
@@ -319,9 +319,9 @@ def _points_to_px(cfg: DictConfig, ckpt: Optional[Path]):
     """The net's point -> pixel map, for drawing (rebuilt here: the nets may live in workers)."""
     if str(cfg.policy) != "model" or ckpt is None:
         return None
-    from ..models.registry import load_checkpoint
+    from ..models.registry import load_trained
 
-    module, meta = load_checkpoint(str(ckpt))
+    module, meta = load_trained(str(ckpt))
     check_checkpoint(cfg, meta, ckpt)
     return module.net.points_to_pixels
 

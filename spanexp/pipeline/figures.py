@@ -8,7 +8,7 @@ import torch
 
 from ..analysis import draw
 from ..data import dataset as ds
-from ..data.datamodule import denormalize, normalize, to_model_images
+from ..data.normalization import denormalize, normalize, to_model_images
 
 
 @torch.no_grad()

@@ -271,12 +271,12 @@ def init_checkpoint(cfg: DictConfig) -> Optional[dict[str, Any]]:
     if path is None:
         return None
     from .. import io
-    from ..models.registry import load_checkpoint
+    from ..models.registry import load_trained
 
     path = Path(str(path)).expanduser()
     if not path.is_file():
         raise ConfigError(f"init_ckpt={path}: no such file; give a model.ckpt written by spanexp-train, or null")
-    module, meta = load_checkpoint(str(path))
+    module, meta = load_trained(str(path))
     want, have = plain(cfg.model), meta.get("model", {})
     wnet, hnet = want.get("net", {}), have.get("net", {})
     differ = [f"model.net.{k}: {hnet.get(k)!r} in the checkpoint, {wnet.get(k)!r} here"

@@ -100,10 +100,10 @@ def train(cfg: DictConfig, dataset: ds.Dataset, run_dir: Path, key: dict, progre
                 with module.averaged():
                     trainer.save_checkpoint(tmp, weights_only=False)
         metrics = {k: float(v) for k, v in trainer.callback_metrics.items()}
-        from ..models.registry import load_checkpoint
+        from ..models.registry import load_trained
         from .figures import training_figures
 
-        figures = training_figures(load_checkpoint(str(final))[0], dataset, run_dir)
+        figures = training_figures(load_trained(str(final))[0], dataset, run_dir)
         info = {"figures": figures, "sha256": io.sha256_file(final),
                 "command": f"spanexp-train {' '.join(provenance.overrides())}",
                 "key": key, "seconds": round(seconds, 2),

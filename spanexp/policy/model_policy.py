@@ -1,22 +1,25 @@
 """A trained net as a Policy: normalise with the checkpoint's bounds, step the LSTM, de-normalise."""
 from __future__ import annotations
 
-from typing import Any, Optional
+from typing import TYPE_CHECKING, Any, Optional, Union
 
 import numpy as np
 import torch
 
-from ..data.datamodule import denormalize, normalize, to_model_images
-from ..models.module import SequenceModule
+from ..data.normalization import denormalize, normalize, to_model_images
 from ..models.precision import eval_precision
-from ..models.registry import load_checkpoint
+from ..models.registry import load_trained
+
+if TYPE_CHECKING:  # a training's module (selection) or a loaded net (evaluation): both carry net, name and bounds
+    from ..models.module import SequenceModule
+    from ..models.trained import TrainedNet
 
 
 class ModelPolicy:
     """`input_mix` = p mixes the measured joints with the net's own last prediction:
     input = p * measured + (1 - p) * predicted (EIPL's closed-loop trick); 1 = measured only."""
 
-    def __init__(self, module: SequenceModule, input_mix: float = 1.0, precision: str = "auto"):
+    def __init__(self, module: Union["SequenceModule", "TrainedNet"], input_mix: float = 1.0, precision: str = "auto"):
         if not 0.0 <= input_mix <= 1.0:
             raise ValueError(f"eval.input_mix={input_mix} must lie in [0, 1] (1 = measured joints only)")
         precision = eval_precision(precision)
@@ -33,7 +36,7 @@ class ModelPolicy:
 
     @classmethod
     def from_checkpoint(cls, path: str, **kwargs) -> "ModelPolicy":
-        module, _ = load_checkpoint(path)
+        module, _ = load_trained(path)
         return cls(module, **kwargs)
 
     @property
