@@ -1,7 +1,7 @@
 """How joints and frames become model inputs: min-max joint scaling and uint8 frames to floats.
 
 Plain numpy/torch, apart from the datamodule, so that a policy in an evaluation worker scales
-its inputs without importing Lightning (about 4 s a process).
+its inputs without importing Lightning (about 2.5 s of a process's start).
 """
 from __future__ import annotations
 

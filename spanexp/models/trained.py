@@ -1,9 +1,9 @@
 """A trained net as a policy or a figure needs it: the net, its name and its joint bounds.
 
 What `load_checkpoint` gives without the LightningModule around it, so that an evaluation
-(and each of its spawned rollout workers) does not import Lightning, about 4 s a process.
-The state_dict keys are the module's (`net.*`, `joint_bounds`, `bounds_set`), so a checkpoint
-loads into either, strictly.
+(and each of its spawned rollout workers) does not import Lightning, about 2.5 s of a
+process's start (benchmarks/policy_startup.py). The state_dict keys are the module's
+(`net.*`, `joint_bounds`, `bounds_set`), so a checkpoint loads into either, strictly.
 """
 from __future__ import annotations
 
@@ -12,6 +12,7 @@ from typing import Any, Mapping
 import torch
 
 from .base import SequenceNet
+from .registry import build_net
 
 
 class TrainedNet(torch.nn.Module):
@@ -26,8 +27,6 @@ class TrainedNet(torch.nn.Module):
 
 def trained_net(model_cfg: Mapping[str, Any], state_dict: Mapping[str, torch.Tensor]) -> TrainedNet:
     """The net of a checkpoint's `model` metadata with the checkpoint's weights, in eval mode."""
-    from .registry import build_net
-
     net = build_net(model_cfg["net"])
     if model_cfg.get("initial_state", "zero") == "learned":
         net.recurrent.learn_initial_state()
