@@ -57,9 +57,9 @@ def make_policy(cfg: DictConfig, env, ckpt: Optional[Path]):
     policies = []
     precision = specs.eval_precision(cfg, trained_precisions(cfg, ckpt))
     for path in [ckpt, *ensemble_paths(cfg)]:
-        module, meta = load_trained(str(path))
+        trained, meta = load_trained(str(path))
         check_checkpoint(cfg, meta, path)
-        policies.append(ModelPolicy(module, input_mix=float(cfg.eval.input_mix), precision=precision))
+        policies.append(ModelPolicy(trained, input_mix=float(cfg.eval.input_mix), precision=precision))
     if len(policies) == 1:
         return policies[0]
     from ..policy.ensemble import EnsemblePolicy
@@ -321,9 +321,9 @@ def _points_to_px(cfg: DictConfig, ckpt: Optional[Path]):
         return None
     from ..models.registry import load_trained
 
-    module, meta = load_trained(str(ckpt))
+    trained, meta = load_trained(str(ckpt))
     check_checkpoint(cfg, meta, ckpt)
-    return module.net.points_to_pixels
+    return trained.net.points_to_pixels
 
 
 def _result(cfg, ckpt, records, rates, intervals, seconds, figures, extra) -> dict:

@@ -276,7 +276,7 @@ def init_checkpoint(cfg: DictConfig) -> Optional[dict[str, Any]]:
     path = Path(str(path)).expanduser()
     if not path.is_file():
         raise ConfigError(f"init_ckpt={path}: no such file; give a model.ckpt written by spanexp-train, or null")
-    module, meta = load_trained(str(path))
+    trained, meta = load_trained(str(path))
     want, have = plain(cfg.model), meta.get("model", {})
     wnet, hnet = want.get("net", {}), have.get("net", {})
     differ = [f"model.net.{k}: {hnet.get(k)!r} in the checkpoint, {wnet.get(k)!r} here"
@@ -287,7 +287,7 @@ def init_checkpoint(cfg: DictConfig) -> Optional[dict[str, Any]]:
         raise ConfigError(f"init_ckpt={path} is another net ({'; '.join(differ)}): fine-tune with the model "
                           "it was trained as")
     return {"path": str(path.resolve()), "sha256": io.sha256_file(path),
-            "net": module.net.state_dict(), "bounds": module.joint_bounds.numpy().astype(np.float64)}
+            "net": trained.net.state_dict(), "bounds": trained.joint_bounds.numpy().astype(np.float64)}
 
 
 def validate_trainer(cfg: DictConfig) -> None:
