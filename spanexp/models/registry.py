@@ -9,7 +9,7 @@ import torch
 from .base import SequenceNet
 from .settings import check_settings
 
-if TYPE_CHECKING:  # the module imports Lightning (~4 s): only building one needs it
+if TYPE_CHECKING:  # the module imports Lightning (~2.5 s of a start): only building one needs it
     from .module import SequenceModule
     from .trained import TrainedNet
 
